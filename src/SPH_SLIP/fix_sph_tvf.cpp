@@ -1,0 +1,432 @@
+/* ----------------------------------------------------------------------
+   SPH_SLIP package for LAMMPS: fix sph/tvf
+   See doc/fix_sph_tvf.rst and METHOD section 2.
+------------------------------------------------------------------------- */
+
+#include "fix_sph_tvf.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "pair_sph_tvf.h"
+#include "sph_slip_compat.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static constexpr int NKICK = 7;
+static constexpr int NRESTART = 3 + NKICK;
+
+/* ----------------------------------------------------------------------
+   fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
+                        [dt/auto fraction]
+------------------------------------------------------------------------- */
+
+FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), pair(nullptr),
+    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), vaux_valid(0)
+{
+  if (!atom->rho_flag)
+    error->all(FLERR, "Fix sph/tvf requires atom_style sph");
+  gravity[0] = gravity[1] = gravity[2] = 0.0;
+  dt_limits[0] = dt_limits[1] = dt_limits[2] = 0.0;
+
+  int iarg = 3;
+  while (iarg < narg) {
+    const char *key = arg[iarg];
+    auto need = [&](int n) {
+      if (iarg + n >= narg)
+        error->all(FLERR, "Illegal fix sph/tvf command: keyword {} needs {} value(s)", key, n);
+    };
+    if (strcmp(key, "reset") == 0) {
+      need(1);
+      reset_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (reset_every < 0)
+        error->all(FLERR, "Fix sph/tvf: reset interval {} must be >= 0 (0 = never)", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(key, "bodyforce") == 0) {
+      need(3);
+      for (int k = 0; k < 3; k++) gravity[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      iarg += 4;
+    } else if (strcmp(key, "transport") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "yes") == 0) transport = 1;
+      else if (strcmp(arg[iarg + 1], "no") == 0) transport = 0;
+      else error->all(FLERR, "Fix sph/tvf: transport must be yes or no, not {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(key, "dt/auto") == 0) {
+      need(1);
+      dt_factor = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (dt_factor <= 0.0)
+        error->all(FLERR, "Fix sph/tvf: dt/auto fraction {} must be > 0", arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Illegal fix sph/tvf command: unknown keyword {}", key);
+  }
+  if (domain->dimension == 2 && gravity[2] != 0.0)
+    error->all(FLERR, "Fix sph/tvf: bodyforce z component must be 0 in 2d");
+
+  time_integrate = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+  comm_forward = 4;
+  vector_flag = 1;
+  size_vector = 7;
+  global_freq = 1;
+  extvector = 0;
+  maxexchange = 3 + NKICK;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
+}
+
+FixSPHTVF::~FixSPHTVF()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(vaux);
+  memory->destroy(kick);
+}
+
+int FixSPHTVF::setmask()
+{
+  return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHTVF::init()
+{
+  pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
+  if (!pair) error->all(FLERR, "Fix sph/tvf requires pair_style sph/tvf");
+  if (atom->rmass_flag) error->all(FLERR, "Fix sph/tvf requires per-type masses");
+
+  boundaries.clear();
+  for (int i = 0; i < modify->nfix; i++)
+    if (strcmp(modify->fix[i]->style, "sph/slip") == 0)
+      boundaries.push_back(reinterpret_cast<FixSPHSlip *>(modify->fix[i]));
+
+  if (dt_factor > 0.0) {
+    const double dt = auto_timestep();
+    if (dt != update->dt) {
+      update->dt = dt;
+      update->dt_default = 0;
+      for (int i = 0; i < modify->nfix; i++) modify->fix[i]->reset_dt();
+      if (comm->me == 0)
+        utils::logmesg(lmp,
+                       "fix sph/tvf: timestep {:.6g} = {} x min(acoustic {:.6g}, viscous {:.6g}, "
+                       "body force {:.6g})\n",
+                       dt, dt_factor, dt_limits[0], dt_limits[1], dt_limits[2]);
+    }
+  }
+  dtv = update->dt;
+  dtf = 0.5 * update->dt;
+}
+
+/* ----------------------------------------------------------------------
+   the three limits of METHOD section 2 with the kernel's h
+------------------------------------------------------------------------- */
+
+double FixSPHTVF::auto_timestep()
+{
+  const double h = pair->kernel.h;
+  const double nu = pair->max_viscosity() / pair->eos.rho0;
+  const double g = sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]);
+  dt_limits[0] = 0.25 * h / pair->eos.c;
+  dt_limits[1] = nu > 0.0 ? 0.125 * h * h / nu : INFINITY;
+  dt_limits[2] = g > 0.0 ? 0.25 * sqrt(h / g) : INFINITY;
+  return dt_factor * MIN(dt_limits[0], MIN(dt_limits[1], dt_limits[2]));
+}
+
+void FixSPHTVF::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHTVF::setup_pre_force(int /*vflag*/)
+{
+  double **v = atom->v;
+  double *rho = atom->rho;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  int bad = 0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(rho[i] > 0.0)) bad = 1;
+    if (!vaux_valid && (mask[i] & groupbit))
+      for (int k = 0; k < 3; k++) vaux[i][k] = v[i][k];
+  }
+  int anybad;
+  MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, world);
+  if (anybad)
+    error->all(FLERR, "Fix sph/tvf: an atom has density <= 0 or NaN; set it with 'set ... sph/rho'");
+  vaux_valid = 1;
+  update_boundaries();
+  comm_ghosts();
+}
+
+void FixSPHTVF::setup(int /*vflag*/)
+{
+  // a restart carries the accelerations of its last step: keep them so that
+  // the continued run is the uninterrupted one
+  if (!restored) save_kick();
+  restored = 0;
+}
+
+/* ----------------------------------------------------------------------
+   first half kick, transport velocity, drift, half density step
+------------------------------------------------------------------------- */
+
+void FixSPHTVF::initial_integrate(int /*vflag*/)
+{
+  double **x = atom->x, **v = atom->v;
+  double *rho = atom->rho;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
+
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double *k = kick[i];
+    v[i][0] += dtf * (k[0] + gx);
+    v[i][1] += dtf * (k[1] + gy);
+    v[i][2] += dtf * (k[2] + gz);
+    if (transport) {
+      vaux[i][0] = v[i][0] + dtf * k[4];
+      vaux[i][1] = v[i][1] + dtf * k[5];
+      vaux[i][2] = v[i][2] + dtf * k[6];
+    } else {
+      vaux[i][0] = v[i][0];
+      vaux[i][1] = v[i][1];
+      vaux[i][2] = v[i][2];
+    }
+    x[i][0] += dtv * vaux[i][0];
+    x[i][1] += dtv * vaux[i][1];
+    x[i][2] += dtv * vaux[i][2];
+    rho[i] += dtf * k[3];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   before the force: density reset, boundary particles, ghost update
+------------------------------------------------------------------------- */
+
+void FixSPHTVF::pre_force(int /*vflag*/)
+{
+  if (reset_every > 0 && update->ntimestep % reset_every == 0) pair->density_summation();
+  update_boundaries();
+  comm_ghosts();
+}
+
+void FixSPHTVF::update_boundaries()
+{
+  // boundary atoms without a boundary fix keep their own velocity in the
+  // viscous force (a resting or prescribed-velocity wall)
+  double **v = atom->v;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++)
+    if (!(mask[i] & groupbit)) vaux[i][0] = v[i][0], vaux[i][1] = v[i][1], vaux[i][2] = v[i][2];
+}
+
+void FixSPHTVF::comm_ghosts()
+{
+  SPHSlipCompat::forward_comm(comm, this);
+}
+
+/* ----------------------------------------------------------------------
+   second half kick with the new accelerations
+------------------------------------------------------------------------- */
+
+void FixSPHTVF::final_integrate()
+{
+  save_kick();
+  double **v = atom->v;
+  double *rho = atom->rho;
+  int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double *k = kick[i];
+    v[i][0] += dtf * (k[0] + gx);
+    v[i][1] += dtf * (k[1] + gy);
+    v[i][2] += dtf * (k[2] + gz);
+    rho[i] += dtf * k[3];
+  }
+}
+
+void FixSPHTVF::save_kick()
+{
+  double **f = atom->f, **fb = pair->bgforce;
+  double *drho = atom->drho, *mass = atom->mass;
+  int *type = atom->type, *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double ftm2v = force->ftm2v;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double rm = ftm2v / mass[type[i]];
+    double *k = kick[i];
+    k[0] = f[i][0] * rm;
+    k[1] = f[i][1] * rm;
+    k[2] = f[i][2] * rm;
+    k[3] = drho[i];
+    k[4] = fb[i][0] * rm;
+    k[5] = fb[i][1] * rm;
+    k[6] = fb[i][2] * rm;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   global vector: dt, max |rho/rho0 - 1| over fluid, fluid kinetic energy,
+   fluid momentum (3), number of fluid atoms
+------------------------------------------------------------------------- */
+
+double FixSPHTVF::compute_vector(int n)
+{
+  if (n == 0) return update->dt;
+  double **v = atom->v;
+  double *rho = atom->rho, *mass = atom->mass;
+  int *type = atom->type, *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double rho0 = pair ? pair->eos.rho0 : 1.0;
+  double local = 0.0, global = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double m = mass[type[i]];
+    if (n == 1) local = MAX(local, fabs(rho[i] / rho0 - 1.0));
+    else if (n == 2) local += 0.5 * m * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    else if (n <= 5) local += m * v[i][n - 3];
+    else local += 1.0;
+  }
+  if (n == 1) MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_MAX, world);
+  else MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_SUM, world);
+  if (n == 2) global *= force->mvv2e;
+  return global;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHTVF::grow_arrays(int nmax)
+{
+  memory->grow(vaux, nmax, 3, "sph/tvf:vaux");
+  memory->grow(kick, nmax, NKICK, "sph/tvf:kick");
+}
+
+void FixSPHTVF::copy_arrays(int i, int j, int /*delflag*/)
+{
+  for (int k = 0; k < 3; k++) vaux[j][k] = vaux[i][k];
+  for (int k = 0; k < NKICK; k++) kick[j][k] = kick[i][k];
+}
+
+void FixSPHTVF::set_arrays(int i)
+{
+  for (int k = 0; k < 3; k++) vaux[i][k] = atom->v[i][k];
+  for (int k = 0; k < NKICK; k++) kick[i][k] = 0.0;
+}
+
+int FixSPHTVF::pack_exchange(int i, double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < 3; k++) buf[m++] = vaux[i][k];
+  for (int k = 0; k < NKICK; k++) buf[m++] = kick[i][k];
+  return m;
+}
+
+int FixSPHTVF::unpack_exchange(int nlocal, double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < 3; k++) vaux[nlocal][k] = buf[m++];
+  for (int k = 0; k < NKICK; k++) kick[nlocal][k] = buf[m++];
+  return m;
+}
+
+int FixSPHTVF::pack_restart(int i, double *buf)
+{
+  int m = 0;
+  buf[m++] = NRESTART + 1;
+  for (int k = 0; k < 3; k++) buf[m++] = vaux[i][k];
+  for (int k = 0; k < NKICK; k++) buf[m++] = kick[i][k];
+  return m;
+}
+
+void FixSPHTVF::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int k = 0; k < 3; k++) vaux[nlocal][k] = extra[nlocal][m++];
+  for (int k = 0; k < NKICK; k++) kick[nlocal][k] = extra[nlocal][m++];
+}
+
+int FixSPHTVF::size_restart(int /*nlocal*/)
+{
+  return NRESTART + 1;
+}
+
+int FixSPHTVF::maxsize_restart()
+{
+  return NRESTART + 1;
+}
+
+void FixSPHTVF::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    double list[2] = {1.0, (double) vaux_valid};
+    int size = 2 * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 2, fp);
+  }
+}
+
+void FixSPHTVF::restart(char *buf)
+{
+  auto list = (double *) buf;
+  restored = static_cast<int>(list[0]);
+  vaux_valid = static_cast<int>(list[1]);
+}
+
+int FixSPHTVF::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/, int * /*pbc*/)
+{
+  double *rho = atom->rho;
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    const int j = list[i];
+    buf[m++] = rho[j];
+    buf[m++] = vaux[j][0];
+    buf[m++] = vaux[j][1];
+    buf[m++] = vaux[j][2];
+  }
+  return m;
+}
+
+void FixSPHTVF::unpack_forward_comm(int n, int first, double *buf)
+{
+  double *rho = atom->rho;
+  int m = 0;
+  const int last = first + n;
+  for (int i = first; i < last; i++) {
+    rho[i] = buf[m++];
+    vaux[i][0] = buf[m++];
+    vaux[i][1] = buf[m++];
+    vaux[i][2] = buf[m++];
+  }
+}
+
+double FixSPHTVF::memory_usage()
+{
+  return (double) atom->nmax * (3 + NKICK) * sizeof(double);
+}

@@ -1,0 +1,84 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   SPH_SLIP package for LAMMPS
+   fix sph/tvf: kick-drift-kick integrator of the transport-velocity
+   formulation, density reset by summation, automatic time step. It is the
+   hub of the package: it owns the per-atom auxiliary velocity (transport
+   velocity on fluid atoms, artificial slip velocity on boundary atoms),
+   drives the boundary fixes before the force and sends one fused ghost
+   update per step.
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(sph/tvf,FixSPHTVF);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_SPH_TVF_H
+#define LMP_FIX_SPH_TVF_H
+
+#include "fix.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class PairSPHTVF;
+class FixSPHSlip;
+
+class FixSPHTVF : public Fix {
+ public:
+  FixSPHTVF(class LAMMPS *, int, char **);
+  ~FixSPHTVF() override;
+  int setmask() override;
+  void init() override;
+  void setup_pre_force(int) override;
+  void setup(int) override;
+  void initial_integrate(int) override;
+  void pre_force(int) override;
+  void final_integrate() override;
+  void reset_dt() override;
+  double compute_vector(int) override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  double memory_usage() override;
+
+  double **vaux;     // transport velocity v~ (fluid) / artificial velocity (boundary)
+  int transport;     // 1: transport-velocity formulation, 0: advect with v
+  double gravity[3];    // body force per unit mass on the fluid
+  int reset_every;   // density summation every N steps (0: never)
+  PairSPHTVF *pair;
+
+  // refresh ghost rho and vaux (after a boundary fix changed them)
+  void comm_ghosts();
+
+ protected:
+  double **kick;     // per atom: f/m (3), drho/dt, background acceleration (3)
+  double dtv, dtf;
+  double dt_factor;  // > 0: automatic time step at this fraction of the limit
+  double dt_limits[3];
+  int restored;      // kick[] came from a restart file: keep it at setup
+  int vaux_valid;    // vaux holds a transport velocity (not on a fresh start)
+  std::vector<FixSPHSlip *> boundaries;
+
+  void save_kick();
+  void update_boundaries();
+  double auto_timestep();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
