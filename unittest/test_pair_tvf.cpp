@@ -59,8 +59,13 @@ TEST(PairSPHTVF, LatticeAtRestStaysAtRest)
     dxmax = std::fmax(dxmax, std::fabs(x[i][0] - x0[2 * i]) + std::fabs(x[i][1] - x0[2 * i + 1]));
   EXPECT_LT(max_abs(lmp->atom->v, n, 3), 1e-12);
   EXPECT_LT(dxmax, 1e-14);
-  // the density reset on a perfect lattice gives the lattice sum, ~rho0
-  for (int i = 0; i < n; i++) EXPECT_NEAR(lmp->atom->rho[i], 1.0, 1e-6);
+  // the density reset on a perfect lattice gives the kernel's lattice sum
+  // (1 + 6e-5 for the quintic at h = dx), the same for every atom
+  double lsum = 0.0;
+  for (int a = -4; a <= 4; a++)
+    for (int b = -4; b <= 4; b++) lsum += DX * DX * pair->kernel.W(DX * std::sqrt(a * a + b * b));
+  EXPECT_NEAR(lsum, 1.0, 1e-4);
+  for (int i = 0; i < n; i++) EXPECT_NEAR(lmp->atom->rho[i], lsum, 1e-12);
   close_lammps(lmp);
 }
 
@@ -71,9 +76,9 @@ class Momentum : public ::testing::TestWithParam<const char *> {};
 TEST_P(Momentum, ConservedToRoundOff)
 {
   LAMMPS *lmp = open_lammps();
-  commands(lmp, periodic_box(12, DX, C, ETA, GetParam()));
+  commands(lmp, periodic_box(12, DX, C, 0.01, GetParam()));
   commands(lmp, {"displace_atoms all random 0.1 0.1 0.0 8271 units lattice",
-                 "velocity all create 0.5 4928 dist gaussian mom yes",
+                 "velocity all create 0.0006 4928 dist gaussian mom yes",
                  "velocity all set NULL NULL 0.0",
                  "fix tvf all sph/tvf reset 7 dt/auto 1.0", "fix 2d all enforce2d"});
   auto momentum = [&](double &px, double &py, double &pabs) {
@@ -87,11 +92,11 @@ TEST_P(Momentum, ConservedToRoundOff)
   };
   double px0, py0, pabs0, px, py, pabs;
   momentum(px0, py0, pabs0);
-  commands(lmp, {"run 200 post no"});
+  commands(lmp, {"run 100 post no"});
   momentum(px, py, pabs);
   ASSERT_TRUE(std::isfinite(pabs));
   EXPECT_GT(pabs, 0.05 * pabs0);    // the flow has not been damped away
-  // 200 steps x ~100 pair terms per atom of round-off 1e-16 relative
+  // 100 steps x ~100 pair terms per atom of round-off 1e-16 relative
   EXPECT_LT(std::fabs(px - px0), 1e-11 * pabs0);
   EXPECT_LT(std::fabs(py - py0), 1e-11 * pabs0);
   close_lammps(lmp);

@@ -436,23 +436,25 @@ void PairSPHTVF::write_restart_settings(FILE *fp)
   fwrite(&eos.c, sizeof(double), 1, fp);
   fwrite(&eos.chi, sizeof(double), 1, fp);
   fwrite(&pb, sizeof(double), 1, fp);
+  fwrite(&delta, sizeof(double), 1, fp);
   fwrite(&kernel_type, sizeof(int), 1, fp);
 }
 
 void PairSPHTVF::read_restart_settings(FILE *fp)
 {
-  double buf[5];
+  double buf[6];
   if (comm->me == 0) {
-    utils::sfread(FLERR, buf, sizeof(double), 5, fp, nullptr, error);
+    utils::sfread(FLERR, buf, sizeof(double), 6, fp, nullptr, error);
     utils::sfread(FLERR, &kernel_type, sizeof(int), 1, fp, nullptr, error);
   }
-  MPI_Bcast(buf, 5, MPI_DOUBLE, 0, world);
+  MPI_Bcast(buf, 6, MPI_DOUBLE, 0, world);
   MPI_Bcast(&kernel_type, 1, MPI_INT, 0, world);
   cut_global = buf[0];
   eos.rho0 = buf[1];
   eos.c = buf[2];
   eos.chi = buf[3];
   pb = buf[4];
+  delta = buf[5];
 }
 
 void PairSPHTVF::write_restart(FILE *fp)

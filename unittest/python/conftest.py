@@ -1,0 +1,41 @@
+"""Shared helpers for the SPH_SLIP Python tests: a real lmp executable (this
+build's, from SPH_SLIP_LMP), real MPI, and the real LAMMPS Python module."""
+import os
+import pathlib
+import re
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(os.environ.get("SPH_SLIP_ROOT", pathlib.Path(__file__).resolve().parents[2]))
+LMP = os.environ.get("SPH_SLIP_LMP", str(ROOT / "build" / "lammps-build" / "lmp"))
+EXAMPLES = ROOT / "examples"
+
+
+def run_lmp(deck, cwd, variables=None, np=1, timeout=1800):
+    """Run an input deck with `lmp -in`, under mpirun for np > 1; returns stdout."""
+    cmd = [LMP, "-in", str(deck), "-log", "log.lammps"]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", str(k), str(v)]
+    if np > 1:
+        cmd = ["mpirun", "-np", str(np), "--oversubscribe"] + cmd
+    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    if res.returncode != 0:
+        raise RuntimeError(f"lmp failed ({res.returncode}):\n{res.stdout[-3000:]}\n{res.stderr[-2000:]}")
+    return res.stdout
+
+
+def printed(stdout, label):
+    """The number printed after `label` by a deck's `print` command."""
+    m = re.findall(re.escape(label) + r"\s*([-+0-9.eE]+)", stdout)
+    if not m:
+        raise AssertionError(f"'{label}' not found in output")
+    return float(m[-1])
+
+
+@pytest.fixture
+def lammps_module():
+    from lammps import lammps
+    lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    yield lmp
+    lmp.close()

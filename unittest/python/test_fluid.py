@@ -1,0 +1,68 @@
+"""Fluid-only validation of pair sph/tvf + fix sph/tvf with real lmp runs."""
+import shutil
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES, run_lmp, printed
+
+DECKS = __import__("pathlib").Path(__file__).parent / "decks"
+
+
+def test_taylor_green_decay_rate(tmp_path):
+    """Re = 100, 50 x 50: the decay rate of max|u| over t in [0.1, 1] within
+    3% of the analytic -8 pi^2 / Re (the velocity decays as exp(-8 pi^2 t/Re))."""
+    run_lmp(EXAMPLES / "taylor_green" / "in.taylor_green", tmp_path,
+            {"n": 50, "tend": 1.0, "out": "tg.dat"})
+    d = np.loadtxt(tmp_path / "tg.dat")
+    assert np.all(np.isfinite(d))
+    t, umax, amp = d[:, 0], d[:, 1], d[:, 4]
+    m = (t >= 0.1) & (t <= 1.0 + 1e-9)
+    exact = -8 * np.pi ** 2 / 100
+    rate = np.polyfit(t[m], np.log(umax[m]), 1)[0]
+    assert abs(rate / exact - 1) < 0.03, rate
+    # the fitted Taylor-Green amplitude (less noisy than a maximum) agrees too
+    rate_amp = np.polyfit(t[m], np.log(amp[m]), 1)[0]
+    assert abs(rate_amp / exact - 1) < 0.03, rate_amp
+
+
+def test_serial_equals_two_ranks(tmp_path):
+    """The same deck on 1 and 2 MPI ranks: kinetic energy after 200 steps
+    agrees to 1e-10 relative (only summation order differs)."""
+    deck = EXAMPLES / "taylor_green" / "in.taylor_green"
+    vars_ = {"n": 50, "tend": 0.1, "out": "tg.dat"}  # dt = 5e-4: 200 steps
+    (tmp_path / "np1").mkdir()
+    (tmp_path / "np2").mkdir()
+    out1 = run_lmp(deck, tmp_path / "np1", vars_, np=1)
+    out2 = run_lmp(deck, tmp_path / "np2", vars_, np=2)
+    assert "1 by 2 by 1" in out2 or "2 by 1 by 1" in out2
+    assert "Step" in out1 and "   200 " in out1
+    e1 = printed(out1, "final kinetic energy")
+    e2 = printed(out2, "final kinetic energy")
+    assert e1 > 0
+    assert abs(e1 - e2) <= 1e-10 * abs(e1), (e1, e2)
+
+
+def _state(path):
+    return np.loadtxt(path, skiprows=9)
+
+
+def test_restart_continues_uninterrupted_run(tmp_path):
+    """run 2N == run N, write_restart | read_restart, run N (bit for bit up to
+    1e-13 relative: the restart carries the transport velocity and the last
+    accelerations)."""
+    deck = DECKS / "in.restart"
+    run_lmp(deck, tmp_path, {"mode": "full"})
+    run_lmp(deck, tmp_path, {"mode": "write"})
+    run_lmp(deck, tmp_path, {"mode": "read"})
+    full, cont = _state(tmp_path / "state.full"), _state(tmp_path / "state.read")
+    assert full.shape == cont.shape and full.shape[0] == 24 * 24
+    np.testing.assert_array_equal(full[:, 0], cont[:, 0])
+    dx = full[:, 1:3] - cont[:, 1:3]
+    dx -= np.round(dx)  # unit periodic box: an atom may sit on either side
+    dv = full[:, 3:] - cont[:, 3:]
+    assert np.abs(dx).max() <= 1e-13
+    assert np.abs(dv).max() <= 1e-13 * np.abs(full[:, 3:]).max()
+    # and the run did move: the written state differs from the start
+    wrote = _state(tmp_path / "state.write")
+    assert np.abs(full[:, 3:] - wrote[:, 3:]).max() > 1e-3
