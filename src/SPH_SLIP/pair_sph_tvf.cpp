@@ -25,7 +25,7 @@ using namespace LAMMPS_NS;
 
 PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
     Pair(lmp), bgforce(nullptr), eta(nullptr), nmax(0), rhosum(nullptr), comm_mode(0),
-    fix_tvf(nullptr), adata(nullptr)
+    fix_tvf(nullptr), adata(nullptr), acc(nullptr)
 {
   restartinfo = 1;
   single_enable = 0;
@@ -44,7 +44,8 @@ PairSPHTVF::~PairSPHTVF()
   }
   memory->destroy(bgforce);
   memory->destroy(rhosum);
-  memory->sfree(adata);
+  memory->destroy(adata);
+  memory->destroy(acc);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -67,8 +68,10 @@ void PairSPHTVF::grow(int n)
   memory->destroy(rhosum);
   memory->create(bgforce, nmax, 3, "sph/tvf:bgforce");
   memory->create(rhosum, nmax, "sph/tvf:rhosum");
-  memory->sfree(adata);
-  adata = (AtomData *) memory->smalloc(sizeof(AtomData) * nmax, "sph/tvf:adata");
+  memory->destroy(adata);
+  memory->destroy(acc);
+  memory->create(adata, (bigint) nmax * Layout<3>::SIZE, "sph/tvf:adata");
+  memory->create(acc, (bigint) nmax * Layout<3>::ASIZE, "sph/tvf:acc");
 }
 
 /* ----------------------------------------------------------------------
@@ -199,48 +202,24 @@ void PairSPHTVF::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   if (atom->nmax > nmax) grow(atom->nmax);
-
-  // per-atom work once per atom, not per pair
-  double **x = atom->x, **v = atom->v, **vaux = fix_tvf->vaux;
-  double *rho = atom->rho, *mass = atom->mass;
-  int *type = atom->type, *mask = atom->mask;
-  const int fluidbit = fix_tvf->groupbit;
-  const int transport = fix_tvf->transport;
-  for (int i = 0; i < nall; i++) {
-    AtomData &a = adata[i];
-    a.fluid = (mask[i] & fluidbit) ? 1 : 0;
-    a.rho = rho[i];
-    a.p = eos.pressure(rho[i]);
-    a.vol = mass[type[i]] / rho[i];
-    a.volsq = a.vol * a.vol;
-    for (int k = 0; k < 3; k++) {
-      a.x[k] = x[i][k];
-      a.vcont[k] = v[i][k];
-      if (a.fluid) {
-        a.vvisc[k] = v[i][k];
-        a.rv[k] = rho[i] * v[i][k];
-        a.dvt[k] = transport ? vaux[i][k] - v[i][k] : 0.0;
-      } else {
-        a.vvisc[k] = vaux[i][k];
-        a.rv[k] = a.dvt[k] = 0.0;
-      }
-    }
-    bgforce[i][0] = bgforce[i][1] = bgforce[i][2] = 0.0;
-  }
-
   const int newton = force->newton_pair;
+  const int dim = domain->dimension;
+
+  if (dim == 2) gather<2>(nall);
+  else gather<3>(nall);
+
+#define SPH_TVF_EVAL(K)                                                 \
+  if (dim == 2) newton ? eval<K, 1, 2>(nlocal) : eval<K, 0, 2>(nlocal); \
+  else newton ? eval<K, 1, 3>(nlocal) : eval<K, 0, 3>(nlocal);
   switch (kernel.type) {
-    case SPHKernel::QUINTIC:
-      newton ? eval<SPHKernel::Quintic, 1>(nlocal, nall) : eval<SPHKernel::Quintic, 0>(nlocal, nall);
-      break;
-    case SPHKernel::WENDLAND_C2:
-      newton ? eval<SPHKernel::WendlandC2, 1>(nlocal, nall)
-             : eval<SPHKernel::WendlandC2, 0>(nlocal, nall);
-      break;
-    default:
-      newton ? eval<SPHKernel::WendlandC4, 1>(nlocal, nall)
-             : eval<SPHKernel::WendlandC4, 0>(nlocal, nall);
+    case SPHKernel::QUINTIC: SPH_TVF_EVAL(SPHKernel::Quintic); break;
+    case SPHKernel::WENDLAND_C2: SPH_TVF_EVAL(SPHKernel::WendlandC2); break;
+    default: SPH_TVF_EVAL(SPHKernel::WendlandC4);
   }
+#undef SPH_TVF_EVAL
+
+  if (dim == 2) scatter<2>(newton ? nall : nlocal);
+  else scatter<3>(newton ? nall : nlocal);
 
   if (newton) {
     comm_mode = 0;
@@ -251,15 +230,67 @@ void PairSPHTVF::compute(int eflag, int vflag)
 }
 
 /* ----------------------------------------------------------------------
-   the pair loop: momentum (pressure, viscous, A-term), continuity,
-   background-pressure force. F_ij = -F_ji for every term, so momentum is
-   conserved pairwise.
+   per-atom work once per atom (local + ghost), not per pair
 ------------------------------------------------------------------------- */
 
-template <class K, int NEWTON> void PairSPHTVF::eval(int nlocal, int /*nall*/)
+template <int DIM> void PairSPHTVF::gather(int nall)
 {
+  using L = Layout<DIM>;
+  double **x = atom->x, **v = atom->v, **vaux = fix_tvf->vaux;
+  double *rho = atom->rho, *mass = atom->mass;
+  int *type = atom->type, *mask = atom->mask;
+  const int fluidbit = fix_tvf->groupbit;
+  const int transport = fix_tvf->transport;
+  for (int i = 0; i < nall; i++) {
+    double *a = adata + (bigint) i * L::SIZE;
+    const int fluid = (mask[i] & fluidbit) ? 1 : 0;
+    a[L::FLUID] = fluid;
+    a[L::RHO] = rho[i];
+    a[L::P] = eos.pressure(rho[i]);
+    a[L::VOL] = mass[type[i]] / rho[i];
+    a[L::VOLSQ] = a[L::VOL] * a[L::VOL];
+    for (int k = 0; k < DIM; k++) {
+      a[L::X + k] = x[i][k];
+      a[L::VCONT + k] = v[i][k];
+      if (fluid) {
+        a[L::VVISC + k] = v[i][k];
+        a[L::RV + k] = 0.5 * rho[i] * v[i][k];    // 1/2 of the A-term average
+        a[L::DVT + k] = transport ? vaux[i][k] - v[i][k] : 0.0;
+      } else {
+        a[L::VVISC + k] = vaux[i][k];
+        a[L::RV + k] = a[L::DVT + k] = 0.0;
+      }
+    }
+  }
+  for (bigint m = 0; m < (bigint) nall * L::ASIZE; m++) acc[m] = 0.0;
+}
+
+// add the accumulators to f and drho, and set the background force
+template <int DIM> void PairSPHTVF::scatter(int n)
+{
+  using L = Layout<DIM>;
   double **f = atom->f;
   double *drho = atom->drho;
+  for (int i = 0; i < n; i++) {
+    const double *a = acc + (bigint) i * L::ASIZE;
+    for (int k = 0; k < DIM; k++) {
+      f[i][k] += a[L::F + k];
+      bgforce[i][k] = a[L::FB + k];
+    }
+    if (DIM == 2) bgforce[i][2] = 0.0;
+    drho[i] += a[L::DRHO];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the pair loop: momentum (pressure, viscous, A-term), continuity with
+   optional density diffusion, background-pressure force. Every term is
+   antisymmetric in i,j, so momentum is conserved pairwise.
+------------------------------------------------------------------------- */
+
+template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
+{
+  using L = Layout<DIM>;
   int *type = atom->type;
   const double cutsq_g = cut_global * cut_global;
   const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
@@ -272,69 +303,72 @@ template <class K, int NEWTON> void PairSPHTVF::eval(int nlocal, int /*nall*/)
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const AtomData &ai = adata[i];
-    const int itype = type[i];
-    const double *etai = eta[itype];
-    double fx = 0.0, fy = 0.0, fz = 0.0, dr = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
+    const double *ai = adata + (bigint) i * L::SIZE;
+    const double *etai = eta[type[i]];
+    const int fluid_i = ai[L::FLUID] != 0.0;
+    const double rho_i = ai[L::RHO], p_i = ai[L::P], vol_i = ai[L::VOL];
+    const double volsq_i = ai[L::VOLSQ];
+    double fi[DIM], bi[DIM], dri = 0.0;
+    for (int k = 0; k < DIM; k++) fi[k] = bi[k] = 0.0;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const AtomData &aj = adata[j];
-      if (!(ai.fluid | aj.fluid)) continue;    // boundary-boundary: no interaction
-      const double dx = ai.x[0] - aj.x[0], dy = ai.x[1] - aj.x[1], dz = ai.x[2] - aj.x[2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double *aj = adata + (bigint) j * L::SIZE;
+      if (!fluid_i && aj[L::FLUID] == 0.0) continue;    // boundary-boundary: no interaction
+      double d[DIM], rsq = 0.0;
+      for (int k = 0; k < DIM; k++) {
+        d[k] = ai[L::X + k] - aj[L::X + k];
+        rsq += d[k] * d[k];
+      }
       if (rsq >= cutsq_g) continue;
 
       const double r = sqrt(rsq), rinv = 1.0 / r;
-      double w, dw;
-      K::eval(r * hinv, w, dw);
-      const double dWdr = dnorm * dw;
-      const double ex = dx * rinv, ey = dy * rinv, ez = dz * rinv;
-
-      const double s = (ai.volsq + aj.volsq) * dWdr;
-      const double pij = (aj.rho * ai.p + ai.rho * aj.p) / (ai.rho + aj.rho);
-      const double visc = etai[type[j]] * rinv;
-      const double dti = ai.dvt[0] * ex + ai.dvt[1] * ey + ai.dvt[2] * ez;
-      const double dtj = aj.dvt[0] * ex + aj.dvt[1] * ey + aj.dvt[2] * ez;
-      const double Fx = s * (-pij * ex + visc * (ai.vvisc[0] - aj.vvisc[0]) +
-                             0.5 * (ai.rv[0] * dti + aj.rv[0] * dtj));
-      const double Fy = s * (-pij * ey + visc * (ai.vvisc[1] - aj.vvisc[1]) +
-                             0.5 * (ai.rv[1] * dti + aj.rv[1] * dtj));
-      const double Fz = s * (-pij * ez + visc * (ai.vvisc[2] - aj.vvisc[2]) +
-                             0.5 * (ai.rv[2] * dti + aj.rv[2] * dtj));
-      const double vce = ((ai.vcont[0] - aj.vcont[0]) * ex + (ai.vcont[1] - aj.vcont[1]) * ey +
-                          (ai.vcont[2] - aj.vcont[2]) * ez) * dWdr;
-      const double sb = -pbg * s;
-      // delta-SPH density diffusion: delta h c laplacian(rho)
-      const double dd = ddiff * (ai.rho - aj.rho) * dWdr * rinv;
-
-      fx += Fx;
-      fy += Fy;
-      fz += Fz;
-      dr += aj.vol * (ai.rho * vce + dd);
-      bx += sb * ex;
-      by += sb * ey;
-      bz += sb * ez;
-      if (NEWTON || j < nlocal) {
-        f[j][0] -= Fx;
-        f[j][1] -= Fy;
-        f[j][2] -= Fz;
-        drho[j] += ai.vol * (aj.rho * vce - dd);
-        bgforce[j][0] -= sb * ex;
-        bgforce[j][1] -= sb * ey;
-        bgforce[j][2] -= sb * ez;
+      const double dWdr = dnorm * K::deriv(r * hinv);
+      const double rho_j = aj[L::RHO], vol_j = aj[L::VOL];
+      double e[DIM], dti = 0.0, dtj = 0.0, vce = 0.0;
+      for (int k = 0; k < DIM; k++) {
+        e[k] = d[k] * rinv;
+        dti += ai[L::DVT + k] * e[k];
+        dtj += aj[L::DVT + k] * e[k];
+        vce += (ai[L::VCONT + k] - aj[L::VCONT + k]) * e[k];
       }
-      if (evflag) ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, Fx, Fy, Fz, dx, dy, dz);
+      vce *= dWdr;
+      const double s = (volsq_i + aj[L::VOLSQ]) * dWdr;
+      const double pij = (rho_j * p_i + rho_i * aj[L::P]) / (rho_i + rho_j);
+      const double visc = etai[type[j]] * rinv;
+      const double sb = -pbg * s;
+      double F[DIM];
+      for (int k = 0; k < DIM; k++)
+        F[k] = s * (-pij * e[k] + visc * (ai[L::VVISC + k] - aj[L::VVISC + k]) +
+                    ai[L::RV + k] * dti + aj[L::RV + k] * dtj);
+      // delta-SPH density diffusion: delta h c laplacian(rho)
+      const double dd = ddiff != 0.0 ? ddiff * (rho_i - rho_j) * dWdr * rinv : 0.0;
+
+      for (int k = 0; k < DIM; k++) {
+        fi[k] += F[k];
+        bi[k] += sb * e[k];
+      }
+      dri += vol_j * (rho_i * vce + dd);
+      if (NEWTON || j < nlocal) {
+        double *accj = acc + (bigint) j * L::ASIZE;
+        for (int k = 0; k < DIM; k++) {
+          accj[L::F + k] -= F[k];
+          accj[L::FB + k] -= sb * e[k];
+        }
+        accj[L::DRHO] += vol_i * (rho_j * vce - dd);
+      }
+      if (evflag)
+        ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
+                     d[1], DIM == 3 ? d[DIM - 1] : 0.0);
     }
-    f[i][0] += fx;
-    f[i][1] += fy;
-    f[i][2] += fz;
-    drho[i] += dr;
-    bgforce[i][0] += bx;
-    bgforce[i][1] += by;
-    bgforce[i][2] += bz;
+    double *acci = acc + (bigint) i * L::ASIZE;
+    for (int k = 0; k < DIM; k++) {
+      acci[L::F + k] += fi[k];
+      acci[L::FB + k] += bi[k];
+    }
+    acci[L::DRHO] += dri;
   }
 }
 
@@ -497,5 +531,5 @@ void *PairSPHTVF::extract(const char *name, int &dim)
 
 double PairSPHTVF::memory_usage()
 {
-  return (double) nmax * (sizeof(AtomData) + 4 * sizeof(double));
+  return (double) nmax * (Layout<3>::SIZE + Layout<3>::ASIZE + 4) * sizeof(double);
 }

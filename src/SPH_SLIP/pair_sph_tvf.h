@@ -64,21 +64,22 @@ class PairSPHTVF : public Pair {
   int comm_mode;
   FixSPHTVF *fix_tvf;
 
-  // per-atom values the pair loop reads, gathered once per step
-  struct AtomData {
-    double x[3];
-    double vvisc[3];    // velocity in the viscous force (artificial on boundary)
-    double vcont[3];    // velocity in the continuity equation
-    double rv[3];       // rho v  (A = rho v (v~ - v); zero on boundary)
-    double dvt[3];      // v~ - v
-    double rho, p, vol, volsq;
-    int fluid;
+  // per-atom values the pair loop reads, gathered once per step into one
+  // contiguous record per atom (Layout<DIM>), and per-atom accumulators of
+  // force, drho/dt and background force, scattered once after the loop
+  double *adata, *acc;
+  template <int DIM> struct Layout {
+    static constexpr int X = 0, VVISC = DIM, VCONT = 2 * DIM, RV = 3 * DIM, DVT = 4 * DIM;
+    static constexpr int RHO = 5 * DIM, P = RHO + 1, VOL = RHO + 2, VOLSQ = RHO + 3;
+    static constexpr int FLUID = RHO + 4, SIZE = RHO + 5;
+    static constexpr int F = 0, DRHO = DIM, FB = DIM + 1, ASIZE = 2 * DIM + 1;
   };
-  AtomData *adata;
 
   void allocate();
   void grow(int);
-  template <class K, int NEWTON> void eval(int, int);
+  template <int DIM> void gather(int);
+  template <int DIM> void scatter(int);
+  template <class K, int NEWTON, int DIM> void eval(int);
   template <class K> void eval_density();
 };
 

@@ -25,21 +25,23 @@ namespace SPHKernel {
     {
       return dim == 2 ? 7.0 / (478.0 * M_PI) : 1.0 / (120.0 * M_PI);
     }
+    // branch-free: q is spread over the support, so branches on q < 1 and
+    // q < 2 would mispredict in the pair loop
     static inline void eval(double q, double &w, double &dw)
     {
       const double a = 3.0 - q, a2 = a * a, a4 = a2 * a2;
-      w = a4 * a;
-      dw = -5.0 * a4;
-      if (q < 2.0) {
-        const double b = 2.0 - q, b2 = b * b, b4 = b2 * b2;
-        w -= 6.0 * b4 * b;
-        dw += 30.0 * b4;
-        if (q < 1.0) {
-          const double c = 1.0 - q, c2 = c * c, c4 = c2 * c2;
-          w += 15.0 * c4 * c;
-          dw -= 75.0 * c4;
-        }
-      }
+      const double b = q < 2.0 ? 2.0 - q : 0.0, b2 = b * b, b4 = b2 * b2;
+      const double c = q < 1.0 ? 1.0 - q : 0.0, c2 = c * c, c4 = c2 * c2;
+      w = a4 * a - 6.0 * b4 * b + 15.0 * c4 * c;
+      dw = -5.0 * a4 + 30.0 * b4 - 75.0 * c4;
+    }
+    // dw/dq alone, for the force loop
+    static inline double deriv(double q)
+    {
+      const double a = 3.0 - q, a2 = a * a;
+      const double b = q < 2.0 ? 2.0 - q : 0.0, b2 = b * b;
+      const double c = q < 1.0 ? 1.0 - q : 0.0, c2 = c * c;
+      return -5.0 * a2 * a2 + 30.0 * b2 * b2 - 75.0 * c2 * c2;
     }
   };
 
@@ -53,6 +55,11 @@ namespace SPHKernel {
       w = a3 * a * (2.0 * q + 1.0);
       dw = -5.0 * q * a3;
     }
+    static inline double deriv(double q)
+    {
+      const double a = 1.0 - 0.5 * q;
+      return -5.0 * q * a * a * a;
+    }
   };
 
   // Wendland C4, support 2h
@@ -64,6 +71,11 @@ namespace SPHKernel {
       const double a = 1.0 - 0.5 * q, a2 = a * a, a5 = a2 * a2 * a;
       w = a5 * a * ((35.0 / 12.0) * q * q + 3.0 * q + 1.0);
       dw = -(14.0 / 3.0) * q * (1.0 + 2.5 * q) * a5;
+    }
+    static inline double deriv(double q)
+    {
+      const double a = 1.0 - 0.5 * q, a2 = a * a;
+      return -(14.0 / 3.0) * q * (1.0 + 2.5 * q) * a2 * a2 * a;
     }
   };
 

@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""Side-by-side speed benchmark: SPH_SLIP against LAMMPS' SPH package on the
+same scene, in one invocation, on 1 and 2 MPI ranks.
+
+    /usr/bin/python3 bench/run_bench.py [--steps 1000] [--ranks 1 2] [--cases fluid]
+
+Prints ns per atom per step (wall time of the timed run / (steps x atoms)),
+the SPH_SLIP / LAMMPS ratio and the 2-rank speedup, and writes
+bench/results/<case>.csv.  Needs build/env.sh (cmake/build.sh)."""
+import argparse
+import csv
+import datetime
+import os
+import pathlib
+import platform
+import re
+import subprocess
+import tempfile
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+LMP = os.environ.get("SPH_SLIP_LMP", str(ROOT / "build" / "lammps-build" / "lmp"))
+
+CASES = {
+    # case: (scene include, {code: deck})
+    "fluid": ("scene_periodic.lmp", {"sph_slip": "in.fluid_sph_slip", "lammps": "in.fluid_lammps"}),
+}
+
+
+def cpu_name():
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def run(deck, scene, ranks, steps):
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    cmd = [LMP, "-in", str(HERE / deck), "-var", "scene", str(HERE / scene),
+           "-var", "nsteps", str(steps), "-log", "none", "-echo", "none"]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks), "--oversubscribe", "--bind-to", "core"] + cmd
+    with tempfile.TemporaryDirectory() as tmp:
+        out = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True, check=True).stdout
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out)
+    t, _, n, natoms = loops[-1]
+    pair = re.findall(r"^Pair\s*\|[^|]*\|\s*([0-9.eE+-]+)", out, re.M)
+    return float(t), int(n), int(natoms), float(pair[-1]) if pair else float("nan")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--cases", nargs="+", default=list(CASES))
+    args = ap.parse_args()
+    outdir = HERE / "results"
+    outdir.mkdir(exist_ok=True)
+    print(f"machine: {cpu_name()}, {os.cpu_count()} cores; {datetime.date.today()}")
+    for case in args.cases:
+        scene, decks = CASES[case]
+        rows = []
+        for ranks in args.ranks:
+            for code, deck in decks.items():
+                t, n, natoms, tpair = run(deck, scene, ranks, args.steps)
+                ns = t / (n * natoms) * 1e9
+                rows.append(dict(case=case, code=code, ranks=ranks, steps=n, atoms=natoms,
+                                 seconds=t, ns_per_atom_step=ns, pair_fraction=tpair / t))
+                print(f"{case:8s} {code:9s} {ranks} rank(s): {ns:8.1f} ns/atom/step "
+                      f"({natoms} atoms, {n} steps, {t:.2f} s, pair {100 * tpair / t:.0f}%)")
+        by = {(r["code"], r["ranks"]): r["ns_per_atom_step"] for r in rows}
+        for ranks in args.ranks:
+            if ("sph_slip", ranks) in by and ("lammps", ranks) in by:
+                print(f"{case:8s} ratio sph_slip/lammps on {ranks} rank(s): "
+                      f"{by[('sph_slip', ranks)] / by[('lammps', ranks)]:.3f}")
+        for code in decks:
+            if (code, 1) in by and (code, 2) in by:
+                print(f"{case:8s} {code:9s} 2-rank speedup: {by[(code, 1)] / by[(code, 2)]:.2f}")
+        with open(outdir / f"{case}.csv", "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+
+
+if __name__ == "__main__":
+    main()
