@@ -4,7 +4,8 @@ same scene, in one invocation, on 1 and 2 MPI ranks.
 
     /usr/bin/python3 bench/run_bench.py [--steps 1000] [--ranks 1 2] [--cases fluid]
 
-Prints ns per atom per step (wall time of the timed run / (steps x atoms)),
+Prints ns per atom per step (wall time of the timed run / (steps x atoms),
+the fastest of --repeat interleaved runs),
 the SPH_SLIP / LAMMPS ratio and the 2-rank speedup, and writes
 bench/results/<case>.csv.  Needs build/env.sh (cmake/build.sh)."""
 import argparse
@@ -56,6 +57,8 @@ def main():
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--cases", nargs="+", default=list(CASES))
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs per code (interleaved); the fastest counts, as the least disturbed")
     args = ap.parse_args()
     outdir = HERE / "results"
     outdir.mkdir(exist_ok=True)
@@ -64,8 +67,14 @@ def main():
         scene, decks = CASES[case]
         rows = []
         for ranks in args.ranks:
-            for code, deck in decks.items():
-                t, n, natoms, tpair = run(deck, scene, ranks, args.steps)
+            best = {}
+            for _ in range(args.repeat):
+                for code, deck in decks.items():
+                    res = run(deck, scene, ranks, args.steps)
+                    if code not in best or res[0] < best[code][0]:
+                        best[code] = res
+            for code in decks:
+                t, n, natoms, tpair = best[code]
                 ns = t / (n * natoms) * 1e9
                 rows.append(dict(case=case, code=code, ranks=ranks, steps=n, atoms=natoms,
                                  seconds=t, ns_per_atom_step=ns, pair_fraction=tpair / t))

@@ -76,7 +76,7 @@ void PairSPHTVF::grow(int n)
 
 /* ----------------------------------------------------------------------
    pair_style sph/tvf cutoff c value [rho0 value] [pb value] [chi value]
-                      [kernel quintic|wendland/c2|wendland/c4]
+                      [delta value] [kernel quintic|wendland/c2|wendland/c4]
 ------------------------------------------------------------------------- */
 
 void PairSPHTVF::settings(int narg, char **arg)
@@ -244,11 +244,9 @@ template <int DIM> void PairSPHTVF::gather(int nall)
   for (int i = 0; i < nall; i++) {
     double *a = adata + (bigint) i * L::SIZE;
     const int fluid = (mask[i] & fluidbit) ? 1 : 0;
-    a[L::FLUID] = fluid;
     a[L::RHO] = rho[i];
     a[L::P] = eos.pressure(rho[i]);
-    a[L::VOL] = mass[type[i]] / rho[i];
-    a[L::VOLSQ] = a[L::VOL] * a[L::VOL];
+    a[L::VOL] = fluid ? mass[type[i]] / rho[i] : -mass[type[i]] / rho[i];
     for (int k = 0; k < DIM; k++) {
       a[L::X + k] = x[i][k];
       a[L::VCONT + k] = v[i][k];
@@ -305,9 +303,9 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
     const int i = ilist[ii];
     const double *ai = adata + (bigint) i * L::SIZE;
     const double *etai = eta[type[i]];
-    const int fluid_i = ai[L::FLUID] != 0.0;
-    const double rho_i = ai[L::RHO], p_i = ai[L::P], vol_i = ai[L::VOL];
-    const double volsq_i = ai[L::VOLSQ];
+    const int fluid_i = ai[L::VOL] > 0.0;
+    const double rho_i = ai[L::RHO], p_i = ai[L::P], vol_i = fabs(ai[L::VOL]);
+    const double volsq_i = vol_i * vol_i;
     double fi[DIM], bi[DIM], dri = 0.0;
     for (int k = 0; k < DIM; k++) fi[k] = bi[k] = 0.0;
     const int *jlist = firstneigh[i];
@@ -316,7 +314,7 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double *aj = adata + (bigint) j * L::SIZE;
-      if (!fluid_i && aj[L::FLUID] == 0.0) continue;    // boundary-boundary: no interaction
+      if (!fluid_i && aj[L::VOL] < 0.0) continue;    // boundary-boundary: no interaction
       double d[DIM], rsq = 0.0;
       for (int k = 0; k < DIM; k++) {
         d[k] = ai[L::X + k] - aj[L::X + k];
@@ -324,38 +322,38 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
       }
       if (rsq >= cutsq_g) continue;
 
-      const double r = sqrt(rsq), rinv = 1.0 / r;
-      const double dWdr = dnorm * K::deriv(r * hinv);
-      const double rho_j = aj[L::RHO], vol_j = aj[L::VOL];
-      double e[DIM], dti = 0.0, dtj = 0.0, vce = 0.0;
+      // everything in terms of d = x_i - x_j and g = dW/dr / r (saves the unit vector)
+      const double r = sqrt(rsq);
+      const double g = dnorm * K::deriv(r * hinv) / r;
+      const double rho_j = aj[L::RHO], vol_j = fabs(aj[L::VOL]);
+      double dti = 0.0, dtj = 0.0, vce = 0.0;
       for (int k = 0; k < DIM; k++) {
-        e[k] = d[k] * rinv;
-        dti += ai[L::DVT + k] * e[k];
-        dtj += aj[L::DVT + k] * e[k];
-        vce += (ai[L::VCONT + k] - aj[L::VCONT + k]) * e[k];
+        dti += ai[L::DVT + k] * d[k];
+        dtj += aj[L::DVT + k] * d[k];
+        vce += (ai[L::VCONT + k] - aj[L::VCONT + k]) * d[k];
       }
-      vce *= dWdr;
-      const double s = (volsq_i + aj[L::VOLSQ]) * dWdr;
+      vce *= g;
+      const double s = (volsq_i + vol_j * vol_j) * g;
       const double pij = (rho_j * p_i + rho_i * aj[L::P]) / (rho_i + rho_j);
-      const double visc = etai[type[j]] * rinv;
+      const double eta_ij = etai[type[j]];
       const double sb = -pbg * s;
       double F[DIM];
       for (int k = 0; k < DIM; k++)
-        F[k] = s * (-pij * e[k] + visc * (ai[L::VVISC + k] - aj[L::VVISC + k]) +
+        F[k] = s * (-pij * d[k] + eta_ij * (ai[L::VVISC + k] - aj[L::VVISC + k]) +
                     ai[L::RV + k] * dti + aj[L::RV + k] * dtj);
       // delta-SPH density diffusion: delta h c laplacian(rho)
-      const double dd = ddiff != 0.0 ? ddiff * (rho_i - rho_j) * dWdr * rinv : 0.0;
+      const double dd = ddiff != 0.0 ? ddiff * (rho_i - rho_j) * g : 0.0;
 
       for (int k = 0; k < DIM; k++) {
         fi[k] += F[k];
-        bi[k] += sb * e[k];
+        bi[k] += sb * d[k];
       }
       dri += vol_j * (rho_i * vce + dd);
       if (NEWTON || j < nlocal) {
         double *accj = acc + (bigint) j * L::ASIZE;
         for (int k = 0; k < DIM; k++) {
           accj[L::F + k] -= F[k];
-          accj[L::FB + k] -= sb * e[k];
+          accj[L::FB + k] -= sb * d[k];
         }
         accj[L::DRHO] += vol_i * (rho_j * vce - dd);
       }

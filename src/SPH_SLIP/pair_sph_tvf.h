@@ -70,8 +70,9 @@ class PairSPHTVF : public Pair {
   double *adata, *acc;
   template <int DIM> struct Layout {
     static constexpr int X = 0, VVISC = DIM, VCONT = 2 * DIM, RV = 3 * DIM, DVT = 4 * DIM;
-    static constexpr int RHO = 5 * DIM, P = RHO + 1, VOL = RHO + 2, VOLSQ = RHO + 3;
-    static constexpr int FLUID = RHO + 4, SIZE = RHO + 5;
+    // VOL carries the sign of the atom's role: > 0 fluid, < 0 boundary
+    // (one double less per record: the loop is memory-bound)
+    static constexpr int RHO = 5 * DIM, P = RHO + 1, VOL = RHO + 2, SIZE = RHO + 3;
     static constexpr int F = 0, DRHO = DIM, FB = DIM + 1, ASIZE = 2 * DIM + 1;
   };
 
