@@ -9,6 +9,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "fix_sph_slip.h"
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
@@ -114,7 +115,7 @@ void FixSPHTVF::init()
   boundaries.clear();
   for (int i = 0; i < modify->nfix; i++)
     if (strcmp(modify->fix[i]->style, "sph/slip") == 0)
-      boundaries.push_back(reinterpret_cast<FixSPHSlip *>(modify->fix[i]));
+      boundaries.push_back(dynamic_cast<FixSPHSlip *>(modify->fix[i]));
 
   if (dt_factor > 0.0) {
     const double dt = auto_timestep();
@@ -239,6 +240,7 @@ void FixSPHTVF::update_boundaries()
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++)
     if (!(mask[i] & groupbit)) vaux[i][0] = v[i][0], vaux[i][1] = v[i][1], vaux[i][2] = v[i][2];
+  for (auto b : boundaries) b->update_boundary();
 }
 
 void FixSPHTVF::comm_ghosts()

@@ -1,0 +1,86 @@
+"""Analytic solutions the SPH_SLIP validation compares against."""
+import math
+
+import numpy as np
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+
+def poiseuille_slip(y, d, fb, nu, Llo=0.0, Lup=0.0):
+    """Steady body-force-driven flow between walls at y = -d, +d with Navier
+    slip lengths Llo, Lup (math.inf allowed), METHOD.md section 1:
+    v = -fb/(2nu)(y+d)^2 + 2 fb d (Lup+d)(y+d)/(nu S) + 2 fb Llo d (Lup+d)/(nu S),
+    S = 2d + Llo + Lup."""
+    y = np.asarray(y, dtype=float)
+    s = y + d
+    if math.isinf(Lup) and math.isinf(Llo):
+        raise ValueError("free slip on both walls has no steady state")
+    if math.isinf(Lup):  # (Lup + d)/S -> 1
+        return -fb / (2 * nu) * s ** 2 + 2 * fb * d * s / nu + 2 * fb * Llo * d / nu
+    if math.isinf(Llo):  # mirror: free slip below
+        return poiseuille_slip(-y, d, fb, nu, Lup, Llo)
+    S = 2 * d + Llo + Lup
+    k = 2 * fb * d * (Lup + d) / (nu * S)
+    return -fb / (2 * nu) * s ** 2 + k * s + k * Llo
+
+
+def startup_eigenvalues(h, b, n):
+    """First n roots lambda of cos(lambda h) = b lambda sin(lambda h)."""
+    roots = []
+    for k in range(n):
+        lo, hi = k * math.pi / h, (k + 0.5) * math.pi / h
+        if b == 0.0:
+            roots.append(hi)
+            continue
+        f = lambda lam: math.cos(lam * h) - b * lam * math.sin(lam * h)
+        roots.append(brentq(f, lo + 1e-12, hi - 1e-12 if k == 0 else hi))
+    return np.array(roots)
+
+
+def startup_poiseuille(y, t, h, b, fb, nu, nterms=200):
+    """Start-up from rest of the flow between walls at +-h with equal slip
+    length b, as an eigenfunction series u = u_s - sum A_n cos(l_n y) e^{-nu l_n^2 t}."""
+    y = np.asarray(y, dtype=float)
+    us = lambda yy: fb / (2 * nu) * (h * h - yy * yy) + fb * h * b / nu
+    u = us(y)
+    for lam in startup_eigenvalues(h, b, nterms):
+        num = quad(lambda yy: us(yy) * math.cos(lam * yy), 0, h, limit=200)[0]
+        den = quad(lambda yy: math.cos(lam * yy) ** 2, 0, h, limit=200)[0]
+        u = u - num / den * np.cos(lam * y) * math.exp(-nu * lam * lam * t)
+    return u
+
+
+def couette_slip(y, d, U, Llo=0.0, Lup=0.0):
+    """Steady plane Couette flow, walls at y = -d (at rest) and +d (moving at
+    U), slip lengths Llo, Lup: linear profile with the shear rate
+    gamma = U / (2d + Llo + Lup) and slip velocities gamma*Llo, U - gamma*Lup."""
+    y = np.asarray(y, dtype=float)
+    g = U / (2 * d + Llo + Lup)
+    return g * Llo + g * (y + d)
+
+
+def near_wall_fit(y, u, wall_y, side, dx, nfit=6, order=2):
+    """Velocity and its derivative into the fluid at the wall, from a
+    polynomial fit of `order` to the fluid velocity averaged in nfit bins of
+    width dx next to the wall. side = +1 for a wall above the fluid, -1 below."""
+    y = np.asarray(y, float)
+    u = np.asarray(u, float)
+    dist = side * (wall_y - y)  # distance from the wall into the fluid
+    k = np.floor(dist / dx).astype(int)
+    ys, us = [], []
+    for b in range(nfit):
+        m = k == b
+        if m.any():
+            ys.append(dist[m].mean())
+            us.append(u[m].mean())
+    p = np.polyfit(np.array(ys), np.array(us), order)
+    uw = np.polyval(p, 0.0)
+    dudn = np.polyval(np.polyder(p), 0.0)  # derivative into the fluid
+    return uw, dudn
+
+
+def slip_length_from_profile(y, u, wall_y, side, dx, nfit=6, order=2):
+    """Slip length measured as a user would: the near-wall tangent of the
+    profile extrapolated to zero velocity, L = u_wall / (du/dn)_wall."""
+    uw, dudn = near_wall_fit(y, u, wall_y, side, dx, nfit, order)
+    return uw / dudn if dudn != 0 else math.inf

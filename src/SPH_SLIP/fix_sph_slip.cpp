@@ -1,0 +1,329 @@
+/* ----------------------------------------------------------------------
+   SPH_SLIP package for LAMMPS: fix sph/slip
+   See doc/fix_sph_slip.rst and METHOD section 3.
+------------------------------------------------------------------------- */
+
+#include "fix_sph_slip.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_sph_tvf.h"
+#include "group.h"
+#include "force.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "pair_sph_tvf.h"
+#include "sph_slip_compat.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+/* ----------------------------------------------------------------------
+   fix ID group sph/slip plane px py pz nx ny nz [slip L|inf]
+                        [velocity vx vy vz] [guard g]
+   fix ID group sph/slip surface fixID [slip L|inf] [guard g]
+------------------------------------------------------------------------- */
+
+FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), slip(0.0), guard(0.5), moving(0), surface_id(nullptr), surface(nullptr),
+    hub(nullptr), pair(nullptr), list(nullptr), warned(0)
+{
+  if (!atom->rho_flag) error->all(FLERR, "Fix sph/slip requires atom_style sph");
+  for (int k = 0; k < 3; k++) point[k] = normal[k] = vwall[k] = 0.0;
+  stats[0] = stats[1] = stats[3] = 0.0;
+  stats[2] = INFINITY;
+
+  int have_geometry = 0;
+  int iarg = 3;
+  while (iarg < narg) {
+    const char *key = arg[iarg];
+    auto need = [&](int n) {
+      if (iarg + n >= narg)
+        error->all(FLERR, "Illegal fix sph/slip command: keyword {} needs {} value(s)", key, n);
+    };
+    if (strcmp(key, "plane") == 0) {
+      need(6);
+      for (int k = 0; k < 3; k++) {
+        point[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+        normal[k] = utils::numeric(FLERR, arg[iarg + 4 + k], false, lmp);
+      }
+      const double len = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+      if (len == 0.0) error->all(FLERR, "Fix sph/slip: plane normal must not be zero");
+      for (int k = 0; k < 3; k++) normal[k] /= len;
+      if (domain->dimension == 2 && normal[2] != 0.0)
+        error->all(FLERR, "Fix sph/slip: plane normal must lie in the xy plane in 2d");
+      have_geometry = 1;
+      iarg += 7;
+    } else if (strcmp(key, "surface") == 0) {
+      need(1);
+      surface_id = utils::strdup(arg[iarg + 1]);
+      have_geometry = 1;
+      iarg += 2;
+    } else if (strcmp(key, "slip") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "inf") == 0) slip = INFINITY;
+      else {
+        slip = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        if (slip < 0.0) error->all(FLERR, "Fix sph/slip: slip length {} must be >= 0", arg[iarg + 1]);
+      }
+      iarg += 2;
+    } else if (strcmp(key, "velocity") == 0) {
+      need(3);
+      for (int k = 0; k < 3; k++) vwall[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      moving = 1;
+      iarg += 4;
+    } else if (strcmp(key, "guard") == 0) {
+      need(1);
+      guard = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (guard < 0.0) error->all(FLERR, "Fix sph/slip: guard {} must be >= 0 (0 = off)", arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Illegal fix sph/slip command: unknown keyword {}", key);
+  }
+  if (!have_geometry) error->all(FLERR, "Fix sph/slip needs a plane or a surface keyword");
+  if (surface_id && moving)
+    error->all(FLERR, "Fix sph/slip: velocity is for plane walls; a surface fix moves its own particles");
+  if (moving) {
+    const double vn = vwall[0] * normal[0] + vwall[1] * normal[1] + vwall[2] * normal[2];
+    if (fabs(vn) > 1e-12 * (fabs(vwall[0]) + fabs(vwall[1]) + fabs(vwall[2])))
+      error->all(FLERR, "Fix sph/slip: a plane wall can only move along itself (velocity . normal = {})", vn);
+    time_integrate = 1;
+  }
+
+  vector_flag = 1;
+  size_vector = 4;
+  global_freq = 1;
+  extvector = 0;
+}
+
+int FixSPHSlip::setmask()
+{
+  return moving ? INITIAL_INTEGRATE : 0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHSlip::init()
+{
+  hub = nullptr;
+  for (int i = 0; i < modify->nfix; i++)
+    if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) hub = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
+  if (!hub) error->all(FLERR, "Fix sph/slip requires fix sph/tvf (the fluid integrator)");
+  pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
+  if (!pair) error->all(FLERR, "Fix sph/slip requires pair_style sph/tvf");
+
+  // the boundary group must not contain fluid atoms
+  int overlap = 0, *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((mask[i] & groupbit) && (mask[i] & hub->groupbit)) overlap = 1;
+  int any;
+  MPI_Allreduce(&overlap, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any)
+    error->all(FLERR, "Fix sph/slip {}: group {} also has atoms of the fluid integrator fix sph/tvf {}",
+               id, group->names[igroup], hub->id);
+
+  surface = this;
+  if (surface_id) {
+    int ifix = modify->find_fix(surface_id);
+    if (ifix < 0) error->all(FLERR, "Fix sph/slip: surface fix {} does not exist", surface_id);
+    surface = dynamic_cast<SPHSurface *>(modify->fix[ifix]);
+    if (!surface)
+      error->all(FLERR, "Fix sph/slip: fix {} ({}) does not describe a surface", surface_id,
+                 modify->fix[ifix]->style);
+  }
+  SPHSlipCompat::request_fix_full(neighbor, this, 0);
+}
+
+void FixSPHSlip::init_list(int /*id*/, NeighList *ptr)
+{
+  list = ptr;
+}
+
+void FixSPHSlip::setup(int /*vflag*/)
+{
+  if (moving) {
+    double **v = atom->v;
+    int *mask = atom->mask;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (mask[i] & groupbit) v[i][0] = vwall[0], v[i][1] = vwall[1], v[i][2] = vwall[2];
+  }
+  check_geometry();
+}
+
+/* ----------------------------------------------------------------------
+   boundary particles must sit inside the solid and the band must be as
+   thick as the kernel reaches
+------------------------------------------------------------------------- */
+
+void FixSPHSlip::check_geometry()
+{
+  double **x = atom->x;
+  int *mask = atom->mask, *type = atom->type;
+  const double h = pair->kernel.h;
+  double n[3], xg[3], vg[3], ag[3], depth, dmin = INFINITY, dmax = -INFINITY, m = 0.0;
+  bigint count = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    surface->surface_point(i, x[i], n, xg, depth, vg, ag);
+    dmin = MIN(dmin, depth);
+    dmax = MAX(dmax, depth);
+    m = atom->mass[type[i]];
+    count++;
+  }
+  double gmin, gmax, gm;
+  bigint gcount;
+  MPI_Allreduce(&dmin, &gmin, 1, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(&dmax, &gmax, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&m, &gm, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&count, &gcount, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (gcount == 0) error->all(FLERR, "Fix sph/slip {}: group {} is empty", id, group->names[igroup]);
+  if (gmin < -1e-8 * h)
+    error->all(FLERR,
+               "Fix sph/slip {}: a boundary particle lies {:.4g} on the fluid side of its surface",
+               id, -gmin);
+  // lattice spacing from the particle volume m / rho0
+  const double spacing = pow(gm / pair->eos.rho0, 1.0 / domain->dimension);
+  if (gmax < pair->kernel.cut - 1.01 * spacing && comm->me == 0 && !warned) {
+    error->warning(FLERR,
+                   "Fix sph/slip {}: the boundary band is {:.4g} deep but the kernel reaches {:.4g}: "
+                   "fluid near the wall sees a truncated kernel; add boundary layers",
+                   id, gmax + 0.5 * spacing, pair->kernel.cut);
+    warned = 1;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   a moving plane wall: its particles translate with it
+------------------------------------------------------------------------- */
+
+void FixSPHSlip::initial_integrate(int /*vflag*/)
+{
+  double **x = atom->x, **v = atom->v;
+  int *mask = atom->mask;
+  const double dt = update->dt;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit)
+      for (int k = 0; k < 3; k++) {
+        v[i][k] = vwall[k];
+        x[i][k] += dt * vwall[k];
+      }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixSPHSlip::surface_point(int, const double *x, double *n, double *xg, double &depth,
+                               double *vg, double *ag)
+{
+  depth = (point[0] - x[0]) * normal[0] + (point[1] - x[1]) * normal[1] + (point[2] - x[2]) * normal[2];
+  for (int k = 0; k < 3; k++) {
+    n[k] = normal[k];
+    xg[k] = x[k] + depth * normal[k];
+    vg[k] = vwall[k];
+    ag[k] = 0.0;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   METHOD section 3, per boundary particle i:
+     E: Shepard averages of x and v over the fluid neighbours
+     v_i^t = (L - d_i)/(L + d_E) v_E^t + (d_E + d_i)/(L + d_E) v_G^t
+     v_i^n = -(d_i/d_E)(v_E^n - v_G^n) + v_G^n
+     p_i = [sum p_f W + (g - a_i) . sum rho_f (x_i - x_f) W] / sum W
+------------------------------------------------------------------------- */
+
+void FixSPHSlip::update_boundary()
+{
+  double **x = atom->x, **v = atom->v, **vaux = hub->vaux;
+  double *rho = atom->rho;
+  int *mask = atom->mask;
+  const int fluidbit = hub->groupbit;
+  const SPHKernel::Kernel &kernel = pair->kernel;
+  const SPHSlip::EOS &eos = pair->eos;
+  const double cutsq = kernel.cut * kernel.cut;
+  const double dEmin = guard * kernel.h;
+  const double *g = hub->gravity;
+  const int freeslip = std::isinf(slip);
+  double nactive = 0.0, nguard = 0.0, dEseen = INFINITY, depthmax = 0.0;
+
+  const int inum = list->inum;
+  int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    const double *xi = x[i];
+    double sw = 0.0, sx[3] = {0.0, 0.0, 0.0}, sv[3] = {0.0, 0.0, 0.0}, sp = 0.0,
+           sr[3] = {0.0, 0.0, 0.0};
+    const int *jlist = firstneigh[i];
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & fluidbit)) continue;
+      const double d[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
+      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+      if (rsq >= cutsq) continue;
+      const double w = kernel.W(sqrt(rsq));
+      sw += w;
+      sp += eos.pressure(rho[j]) * w;
+      for (int k = 0; k < 3; k++) {
+        sx[k] += x[j][k] * w;
+        sv[k] += v[j][k] * w;
+        sr[k] += rho[j] * d[k] * w;
+      }
+    }
+    if (sw == 0.0) {    // no fluid neighbour: takes part in nothing
+      for (int k = 0; k < 3; k++) vaux[i][k] = v[i][k];
+      rho[i] = eos.rho0;
+      continue;
+    }
+    nactive += 1.0;
+    double n[3], xg[3], vg[3], ag[3], depth;
+    surface->surface_point(i, xi, n, xg, depth, vg, ag);
+    depthmax = MAX(depthmax, depth);
+    const double inv = 1.0 / sw;
+    double dE = 0.0, vEn = 0.0, vGn = 0.0, vE[3];
+    for (int k = 0; k < 3; k++) {
+      dE += (sx[k] * inv - xg[k]) * n[k];
+      vE[k] = sv[k] * inv;
+      vEn += vE[k] * n[k];
+      vGn += vg[k] * n[k];
+    }
+    dEseen = MIN(dEseen, dE);
+    if (dE < dEmin) {
+      dE = dEmin;
+      nguard += 1.0;
+    }
+    double ct, cg;    // tangential weights of v_E and v_G
+    if (freeslip) ct = 1.0, cg = 0.0;
+    else ct = (slip - depth) / (slip + dE), cg = (dE + depth) / (slip + dE);
+    const double vn = -(depth / dE) * (vEn - vGn) + vGn;
+    for (int k = 0; k < 3; k++)
+      vaux[i][k] = ct * (vE[k] - vEn * n[k]) + cg * (vg[k] - vGn * n[k]) + vn * n[k];
+    double p = sp;
+    for (int k = 0; k < 3; k++) p += (g[k] - ag[k]) * sr[k];
+    rho[i] = eos.density(p * inv);
+  }
+  stats[0] = nactive;
+  stats[1] = nguard;
+  stats[2] = dEseen;
+  stats[3] = depthmax;
+}
+
+/* ----------------------------------------------------------------------
+   global vector: active boundary particles, particles whose d_E was
+   raised to the guard, smallest d_E before the guard, deepest particle
+------------------------------------------------------------------------- */
+
+double FixSPHSlip::compute_vector(int n)
+{
+  double out;
+  if (n <= 1) MPI_Allreduce(&stats[n], &out, 1, MPI_DOUBLE, MPI_SUM, world);
+  else if (n == 2) MPI_Allreduce(&stats[2], &out, 1, MPI_DOUBLE, MPI_MIN, world);
+  else MPI_Allreduce(&stats[3], &out, 1, MPI_DOUBLE, MPI_MAX, world);
+  return out;
+}

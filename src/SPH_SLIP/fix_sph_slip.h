@@ -1,0 +1,63 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   SPH_SLIP package for LAMMPS
+   fix sph/slip: boundary particles of one solid surface with a Navier slip
+   length. Per particle and step: the virtual fluid particle E (Shepard
+   averages of its fluid neighbours), the artificial velocity used by pair
+   sph/tvf in the viscous force, and pressure/density extrapolated as in the
+   generalized wall boundary condition (Adami, Hu & Adams 2012).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(sph/slip,FixSPHSlip);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_SPH_SLIP_H
+#define LMP_FIX_SPH_SLIP_H
+
+#include "fix.h"
+#include "sph_surface.h"
+
+namespace LAMMPS_NS {
+
+class FixSPHTVF;
+class PairSPHTVF;
+
+class FixSPHSlip : public Fix, public SPHSurface {
+ public:
+  FixSPHSlip(class LAMMPS *, int, char **);
+  int setmask() override;
+  void init() override;
+  void init_list(int, class NeighList *) override;
+  void setup(int) override;
+  void initial_integrate(int) override;
+  double compute_vector(int) override;
+
+  // called by fix sph/tvf before the force: artificial velocity, density
+  void update_boundary();
+
+  // plane wall geometry (used when no other surface is attached)
+  void surface_point(int, const double *, double *, double *, double &, double *, double *) override;
+
+  double slip;       // slip length L_s (INFINITY = free slip)
+  double guard;      // lower bound of d_E in units of the kernel's h (0 = off)
+
+ protected:
+  double point[3], normal[3], vwall[3];
+  int moving;
+  char *surface_id;
+  SPHSurface *surface;
+  FixSPHTVF *hub;
+  PairSPHTVF *pair;
+  class NeighList *list;
+  double stats[4];    // active, guarded, min d_E, max depth (global, last step)
+  int warned;
+
+  void check_geometry();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
