@@ -40,6 +40,16 @@ class FixSPHSlip : public Fix, public SPHSurface {
   // plane wall geometry (used when no other surface is attached)
   void surface_point(int, const double *, double *, double *, double &, double *, double *) override;
 
+  // the ID of the fix that describes this surface, or nullptr for a plane
+  const char *surface_fix() const { return surface_id; }
+  // a plane wall: its point and outward normal (false for other surfaces)
+  bool plane(double *p, double *n) const
+  {
+    if (surface_id) return false;
+    for (int k = 0; k < 3; k++) p[k] = point[k], n[k] = normal[k];
+    return true;
+  }
+
   double slip;       // slip length L_s (INFINITY = free slip)
   double guard;      // lower bound of d_E in units of the kernel's h (0 = off)
 

@@ -1,0 +1,512 @@
+/* ----------------------------------------------------------------------
+   SPH_SLIP package for LAMMPS: fix rigid/ellipse
+   See doc/fix_rigid_ellipse.rst and METHOD section 4.
+------------------------------------------------------------------------- */
+
+#include "fix_rigid_ellipse.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_sph_slip.h"
+#include "fix_sph_tvf.h"
+#include "force.h"
+#include "group.h"
+#include "memory.h"
+#include "modify.h"
+#include "pair_sph_tvf.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static constexpr int NBODY = 7;    // r'(2), G'(2), n'(2), depth
+
+/* ----------------------------------------------------------------------
+   fix ID group rigid/ellipse a b xc yc theta_deg [rho_s v] [bodyforce yes|no]
+       [repulsion yes|no] [cm v] [eps v] [dr v] [umax v]
+------------------------------------------------------------------------- */
+
+FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), rho_s(-1.0), bodyforce(1), cm_given(-1.0), eps(1e-4), drep(-1.0),
+    umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), dtv(0.0), dtf(0.0),
+    body_set(0), body(nullptr), hub(nullptr)
+{
+  if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
+  if (narg < 8) error->all(FLERR, "Illegal fix rigid/ellipse command: expected a b xc yc theta");
+  a = utils::numeric(FLERR, arg[3], false, lmp);
+  b = utils::numeric(FLERR, arg[4], false, lmp);
+  xc[0] = utils::numeric(FLERR, arg[5], false, lmp);
+  xc[1] = utils::numeric(FLERR, arg[6], false, lmp);
+  theta = utils::numeric(FLERR, arg[7], false, lmp) * M_PI / 180.0;
+  if (a <= 0.0 || b <= 0.0) error->all(FLERR, "Fix rigid/ellipse: semi-axes {} {} must be > 0", arg[3], arg[4]);
+
+  int iarg = 8;
+  while (iarg < narg) {
+    const char *key = arg[iarg];
+    if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix rigid/ellipse command: {} needs a value", key);
+    const char *val = arg[iarg + 1];
+    auto yesno = [&]() {
+      if (strcmp(val, "yes") == 0) return 1;
+      if (strcmp(val, "no") == 0) return 0;
+      error->all(FLERR, "Fix rigid/ellipse: {} must be yes or no, not {}", key, val);
+      return 0;
+    };
+    auto positive = [&]() {
+      double x = utils::numeric(FLERR, val, false, lmp);
+      if (x <= 0.0) error->all(FLERR, "Fix rigid/ellipse: {} {} must be > 0", key, val);
+      return x;
+    };
+    if (strcmp(key, "rho_s") == 0) rho_s = positive();
+    else if (strcmp(key, "bodyforce") == 0) bodyforce = yesno();
+    else if (strcmp(key, "repulsion") == 0) repulsion_on = yesno();
+    else if (strcmp(key, "cm") == 0) cm_given = positive();
+    else if (strcmp(key, "eps") == 0) eps = positive();
+    else if (strcmp(key, "dr") == 0) drep = positive();
+    else if (strcmp(key, "umax") == 0) umax_given = positive();
+    else error->all(FLERR, "Illegal fix rigid/ellipse command: unknown keyword {}", key);
+    iarg += 2;
+  }
+
+  vc[0] = vc[1] = omega = 0.0;
+  fsum[0] = fsum[1] = tsum = fwall[0] = fwall[1] = twall = 0.0;
+  acc[0] = acc[1] = alpha = 0.0;
+  gap[0] = gap[1] = INFINITY;
+  mass = inertia = 0.0;
+
+  time_integrate = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+  vector_flag = 1;
+  size_vector = 12;
+  global_freq = 1;
+  extvector = 0;
+  maxexchange = NBODY;
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+}
+
+FixRigidEllipse::~FixRigidEllipse()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(body);
+}
+
+int FixRigidEllipse::setmask()
+{
+  return INITIAL_INTEGRATE | POST_FORCE | FINAL_INTEGRATE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixRigidEllipse::init()
+{
+  hub = nullptr;
+  for (int i = 0; i < modify->nfix; i++)
+    if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) hub = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
+  if (!hub) error->all(FLERR, "Fix rigid/ellipse requires fix sph/tvf");
+  auto pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
+  if (!pair) error->all(FLERR, "Fix rigid/ellipse requires pair_style sph/tvf");
+
+  // the body's surface needs its own fix sph/slip ... surface ID
+  walls.clear();
+  int has_slip = 0;
+  for (int i = 0; i < modify->nfix; i++) {
+    Fix *f = modify->fix[i];
+    if (strcmp(f->style, "sph/slip") == 0) {
+      auto s = dynamic_cast<FixSPHSlip *>(f);
+      if (s->surface_fix() && strcmp(s->surface_fix(), id) == 0) {
+        has_slip = 1;
+        if (s->igroup != igroup)
+          error->all(FLERR, "Fix rigid/ellipse {}: its fix sph/slip {} must use the same group", id,
+                     s->id);
+      }
+      Wall w;
+      if (s->plane(w.point, w.normal)) walls.push_back(w);
+    }
+    if (f != this && strcmp(f->style, "rigid/ellipse") == 0) {
+      int overlap = 0, any, *mask = atom->mask;
+      for (int k = 0; k < atom->nlocal; k++)
+        if ((mask[k] & groupbit) && (mask[k] & f->groupbit)) overlap = 1;
+      MPI_Allreduce(&overlap, &any, 1, MPI_INT, MPI_MAX, world);
+      if (any) error->all(FLERR, "Fix rigid/ellipse {}: group overlaps that of fix {}", id, f->id);
+    }
+  }
+  if (!has_slip)
+    error->all(FLERR, "Fix rigid/ellipse {} needs a fix sph/slip on its group with 'surface {}'", id, id);
+
+  if (rho_s < 0.0) rho_s = pair->eos.rho0;    // neutrally buoyant
+  mass = rho_s * M_PI * a * b;
+  inertia = mass * (a * a + b * b) / 4.0;
+
+  // repulsion range: the lattice spacing m / rho0 of the body's particles
+  if (drep < 0.0) {
+    double m = 0.0, gm;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) m = atom->mass[atom->type[i]];
+    MPI_Allreduce(&m, &gm, 1, MPI_DOUBLE, MPI_MAX, world);
+    drep = sqrt(gm / pair->eos.rho0);
+  }
+  // characteristic force C_m = M U_max^2 / (2a); U_max given or the no-slip
+  // centreline velocity |g| d^2 / (2 nu) of the channel between the walls
+  double umax = umax_given;
+  if (umax < 0.0) {
+    const double *g = hub->gravity;
+    const double gabs = sqrt(g[0] * g[0] + g[1] * g[1]);
+    double d = 0.0;
+    if (walls.size() >= 2) {
+      const double *p0 = walls[0].point, *p1 = walls[1].point, *n0 = walls[0].normal;
+      d = 0.5 * fabs((p1[0] - p0[0]) * n0[0] + (p1[1] - p0[1]) * n0[1]);
+    }
+    const double nu = pair->max_viscosity() / pair->eos.rho0;
+    umax = (gabs > 0.0 && d > 0.0) ? gabs * d * d / (2.0 * nu) : 0.0;
+    if (umax == 0.0 && repulsion_on && !walls.empty() && cm_given < 0.0)
+      error->all(FLERR,
+                 "Fix rigid/ellipse {}: cannot derive U_max (no body force or fewer than two walls): "
+                 "give umax or cm",
+                 id);
+  }
+  cm = cm_given > 0.0 ? cm_given : mass * umax * umax / (2.0 * a);
+
+  dtv = update->dt;
+  dtf = 0.5 * update->dt;
+  if (!body_set) set_body_coords();
+}
+
+void FixRigidEllipse::reset_dt()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt;
+}
+
+/* ----------------------------------------------------------------------
+   body-frame coordinates of the particles, their nearest surface point,
+   normal and depth (constant in the body frame)
+------------------------------------------------------------------------- */
+
+void FixRigidEllipse::set_body_coords()
+{
+  double **x = atom->x;
+  int *mask = atom->mask;
+  imageint *image = atom->image;
+  const double c = cos(theta), s = sin(theta);
+  int outside = 0;
+  bigint count = 0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double u[3];
+    domain->unmap(x[i], image[i], u);
+    const double dx = u[0] - xc[0], dy = u[1] - xc[1];
+    const double px = c * dx + s * dy, py = -s * dx + c * dy;
+    if ((px / a) * (px / a) + (py / b) * (py / b) > 1.0 + 1e-9) outside++;
+    double gx, gy;
+    nearest_point(px, py, gx, gy);
+    double nx = gx / (a * a), ny = gy / (b * b);
+    const double len = sqrt(nx * nx + ny * ny);
+    nx /= len;
+    ny /= len;
+    double *bd = body[i];
+    bd[0] = px;
+    bd[1] = py;
+    bd[2] = gx;
+    bd[3] = gy;
+    bd[4] = nx;
+    bd[5] = ny;
+    bd[6] = (gx - px) * nx + (gy - py) * ny;
+    count++;
+  }
+  int anyout;
+  bigint total;
+  MPI_Allreduce(&outside, &anyout, 1, MPI_INT, MPI_SUM, world);
+  MPI_Allreduce(&count, &total, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (total == 0) error->all(FLERR, "Fix rigid/ellipse {}: group {} is empty", id, group->names[igroup]);
+  if (anyout)
+    error->all(FLERR, "Fix rigid/ellipse {}: {} particles lie outside the declared ellipse a={} b={}", id,
+               anyout, a, b);
+  body_set = 1;
+}
+
+/* ----------------------------------------------------------------------
+   nearest point on the ellipse (x/a)^2 + (y/b)^2 = 1 to an inside point:
+   bisection on the Lagrange multiplier t in (-min(a,b)^2, 0] (robust)
+------------------------------------------------------------------------- */
+
+void FixRigidEllipse::nearest_point(double px, double py, double &gx, double &gy) const
+{
+  // work with a >= b and in the first quadrant, map back at the end
+  const int swap = b > a;
+  double A = swap ? b : a, B = swap ? a : b;
+  double x = fabs(swap ? py : px), y = fabs(swap ? px : py);
+  double ex, ey;
+  if (y < 1e-14 * B) {
+    const double lim = (A * A - B * B) / A;
+    if (x < lim) {
+      ex = A * A * x / (A * A - B * B);
+      ey = B * sqrt(fmax(0.0, 1.0 - (ex / A) * (ex / A)));
+    } else
+      ex = A, ey = 0.0;
+  } else {
+    double lo = -B * B + 1e-14 * B * B, hi = 0.0;
+    auto F = [&](double t) {
+      const double u = A * x / (t + A * A), v = B * y / (t + B * B);
+      return u * u + v * v - 1.0;
+    };
+    if (F(hi) > 0.0) hi = fmax(A, B) * fmax(A, B);    // outside point: root at t > 0
+    for (int it = 0; it < 100; it++) {
+      const double mid = 0.5 * (lo + hi);
+      if (F(mid) > 0.0) lo = mid;
+      else hi = mid;
+    }
+    const double t = 0.5 * (lo + hi);
+    ex = A * A * x / (t + A * A);
+    ey = B * B * y / (t + B * B);
+  }
+  ex = copysign(ex, swap ? py : px);
+  ey = copysign(ey, swap ? px : py);
+  gx = swap ? ey : ex;
+  gy = swap ? ex : ey;
+}
+
+/* ----------------------------------------------------------------------
+   rigid placement: x = X + R r', v = U + Omega x (R r'); unwrapped centre,
+   each atom keeps its image flags
+------------------------------------------------------------------------- */
+
+void FixRigidEllipse::place_particles()
+{
+  double **x = atom->x, **v = atom->v;
+  int *mask = atom->mask;
+  imageint *image = atom->image;
+  const double c = cos(theta), s = sin(theta);
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double *bd = body[i];
+    const double rx = c * bd[0] - s * bd[1], ry = s * bd[0] + c * bd[1];
+    double u[3];
+    domain->unmap(x[i], image[i], u);
+    x[i][0] += xc[0] + rx - u[0];
+    x[i][1] += xc[1] + ry - u[1];
+    v[i][0] = vc[0] - omega * ry;
+    v[i][1] = vc[1] + omega * rx;
+    v[i][2] = 0.0;
+  }
+}
+
+void FixRigidEllipse::surface_point(int i, const double *x, double *n, double *xg, double &depth,
+                                    double *vg, double *ag)
+{
+  const double c = cos(theta), s = sin(theta);
+  const double *bd = body[i];
+  const double gx = c * bd[2] - s * bd[3], gy = s * bd[2] + c * bd[3];    // G - X
+  const double rx = c * bd[0] - s * bd[1], ry = s * bd[0] + c * bd[1];    // x - X
+  n[0] = c * bd[4] - s * bd[5];
+  n[1] = s * bd[4] + c * bd[5];
+  n[2] = 0.0;
+  xg[0] = x[0] + gx - rx;
+  xg[1] = x[1] + gy - ry;
+  xg[2] = x[2];
+  depth = bd[6];
+  vg[0] = vc[0] - omega * gy;
+  vg[1] = vc[1] + omega * gx;
+  vg[2] = 0.0;
+  ag[0] = acc[0] - alpha * gy - omega * omega * gx;
+  ag[1] = acc[1] + alpha * gx - omega * omega * gy;
+  ag[2] = 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixRigidEllipse::setup(int vflag)
+{
+  // gap check at the start, then forces and particle velocities
+  wall_repulsion();
+  for (int w = 0; w < (int) walls.size() && w < 2; w++)
+    if (gap[w] < 0.0)
+      error->all(FLERR, "Fix rigid/ellipse {}: the ellipse overlaps a wall (gap {:.4g})", id, gap[w]);
+  post_force(vflag);
+  place_particles();
+}
+
+void FixRigidEllipse::initial_integrate(int /*vflag*/)
+{
+  vc[0] += dtf * acc[0];
+  vc[1] += dtf * acc[1];
+  omega += dtf * alpha;
+  xc[0] += dtv * vc[0];
+  xc[1] += dtv * vc[1];
+  theta += dtv * omega;
+  place_particles();
+}
+
+void FixRigidEllipse::post_force(int /*vflag*/)
+{
+  double **x = atom->x, **f = atom->f;
+  int *mask = atom->mask;
+  imageint *image = atom->image;
+  double loc[3] = {0.0, 0.0, 0.0}, tot[3];
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double u[3];
+    domain->unmap(x[i], image[i], u);
+    loc[0] += f[i][0];
+    loc[1] += f[i][1];
+    loc[2] += (u[0] - xc[0]) * f[i][1] - (u[1] - xc[1]) * f[i][0];
+  }
+  MPI_Allreduce(loc, tot, 3, MPI_DOUBLE, MPI_SUM, world);
+  const double ftm2v = force->ftm2v;
+  fsum[0] = tot[0] * ftm2v;
+  fsum[1] = tot[1] * ftm2v;
+  tsum = tot[2] * ftm2v;
+  wall_repulsion();
+  const double *g = hub->gravity;
+  acc[0] = (fsum[0] + fwall[0]) / mass + (bodyforce ? g[0] : 0.0);
+  acc[1] = (fsum[1] + fwall[1]) / mass + (bodyforce ? g[1] : 0.0);
+  alpha = (tsum + twall) / inertia;
+}
+
+void FixRigidEllipse::final_integrate()
+{
+  vc[0] += dtf * acc[0];
+  vc[1] += dtf * acc[1];
+  omega += dtf * alpha;
+  // particle velocities at the full step (continuity, output)
+  double **v = atom->v, **x = atom->x;
+  int *mask = atom->mask;
+  imageint *image = atom->image;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double u[3];
+    domain->unmap(x[i], image[i], u);
+    v[i][0] = vc[0] - omega * (u[1] - xc[1]);
+    v[i][1] = vc[1] + omega * (u[0] - xc[0]);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   short-range repulsion (METHOD 4.2) at the ellipse point x_e closest to
+   each plane wall: f = C_m/eps ((gap - dr)/dr)^2 n for gap < dr, and its
+   torque about the centre
+------------------------------------------------------------------------- */
+
+void FixRigidEllipse::wall_repulsion()
+{
+  fwall[0] = fwall[1] = twall = 0.0;
+  repulsion_active = 0;
+  const double c = cos(theta), s = sin(theta);
+  // M = R diag(a^2, b^2) R^T
+  const double m00 = a * a * c * c + b * b * s * s, m11 = a * a * s * s + b * b * c * c;
+  const double m01 = (a * a - b * b) * c * s;
+  for (int w = 0; w < (int) walls.size(); w++) {
+    const double *p = walls[w].point, *n = walls[w].normal;
+    const double mn0 = m00 * n[0] + m01 * n[1], mn1 = m01 * n[0] + m11 * n[1];
+    const double len = sqrt(n[0] * mn0 + n[1] * mn1);
+    const double ex = xc[0] - mn0 / len, ey = xc[1] - mn1 / len;    // closest point x_e
+    const double gw = (ex - p[0]) * n[0] + (ey - p[1]) * n[1];
+    if (w < 2) gap[w] = gw;
+    if (!repulsion_on || gw >= drep) continue;
+    const double q = (gw - drep) / drep;
+    const double fr = cm / eps * q * q;
+    fwall[0] += fr * n[0];
+    fwall[1] += fr * n[1];
+    twall += (ex - xc[0]) * fr * n[1] - (ey - xc[1]) * fr * n[0];
+    repulsion_active = 1;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   global vector: X Y theta U V Omega Fx Fy T gap1 gap2 repulsion
+------------------------------------------------------------------------- */
+
+double FixRigidEllipse::compute_vector(int n)
+{
+  const double out[12] = {xc[0],   xc[1],          theta,          vc[0],
+                          vc[1],   omega,          fsum[0] + fwall[0], fsum[1] + fwall[1],
+                          tsum + twall, gap[0], gap[1], (double) repulsion_active};
+  return out[n];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixRigidEllipse::grow_arrays(int nmax)
+{
+  memory->grow(body, nmax, NBODY, "rigid/ellipse:body");
+}
+
+void FixRigidEllipse::copy_arrays(int i, int j, int)
+{
+  for (int k = 0; k < NBODY; k++) body[j][k] = body[i][k];
+}
+
+int FixRigidEllipse::pack_exchange(int i, double *buf)
+{
+  for (int k = 0; k < NBODY; k++) buf[k] = body[i][k];
+  return NBODY;
+}
+
+int FixRigidEllipse::unpack_exchange(int nlocal, double *buf)
+{
+  for (int k = 0; k < NBODY; k++) body[nlocal][k] = buf[k];
+  return NBODY;
+}
+
+int FixRigidEllipse::pack_restart(int i, double *buf)
+{
+  buf[0] = NBODY + 1;
+  for (int k = 0; k < NBODY; k++) buf[k + 1] = body[i][k];
+  return NBODY + 1;
+}
+
+void FixRigidEllipse::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int k = 0; k < NBODY; k++) body[nlocal][k] = extra[nlocal][m++];
+}
+
+int FixRigidEllipse::size_restart(int)
+{
+  return NBODY + 1;
+}
+
+int FixRigidEllipse::maxsize_restart()
+{
+  return NBODY + 1;
+}
+
+void FixRigidEllipse::write_restart(FILE *fp)
+{
+  if (comm->me == 0) {
+    double list[9] = {xc[0], xc[1], theta, vc[0], vc[1], omega, acc[0], acc[1], alpha};
+    int size = 9 * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 9, fp);
+  }
+}
+
+void FixRigidEllipse::restart(char *buf)
+{
+  auto list = (double *) buf;
+  xc[0] = list[0];
+  xc[1] = list[1];
+  theta = list[2];
+  vc[0] = list[3];
+  vc[1] = list[4];
+  omega = list[5];
+  acc[0] = list[6];
+  acc[1] = list[7];
+  alpha = list[8];
+  body_set = 1;
+}
+
+double FixRigidEllipse::memory_usage()
+{
+  return (double) atom->nmax * NBODY * sizeof(double);
+}
