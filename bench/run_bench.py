@@ -25,6 +25,7 @@ LMP = os.environ.get("SPH_SLIP_LMP", str(ROOT / "build" / "lammps-build" / "lmp"
 CASES = {
     # case: (scene include, {code: deck})
     "fluid": ("scene_periodic.lmp", {"sph_slip": "in.fluid_sph_slip", "lammps": "in.fluid_lammps"}),
+    "channel": ("scene_channel.lmp", {"sph_slip": "in.channel_sph_slip", "lammps": "in.channel_lammps"}),
 }
 
 

@@ -102,6 +102,11 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
 }
 
+FixSPHSlip::~FixSPHSlip()
+{
+  delete[] surface_id;
+}
+
 int FixSPHSlip::setmask()
 {
   return moving ? INITIAL_INTEGRATE : 0;

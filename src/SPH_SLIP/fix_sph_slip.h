@@ -27,6 +27,7 @@ class PairSPHTVF;
 class FixSPHSlip : public Fix, public SPHSurface {
  public:
   FixSPHSlip(class LAMMPS *, int, char **);
+  ~FixSPHSlip() override;
   int setmask() override;
   void init() override;
   void init_list(int, class NeighList *) override;
