@@ -257,7 +257,10 @@ void FixRigidEllipse::nearest_point(double px, double py, double &gx, double &gy
       const double u = A * x / (t + A * A), v = B * y / (t + B * B);
       return u * u + v * v - 1.0;
     };
-    if (F(hi) > 0.0) hi = fmax(A, B) * fmax(A, B);    // outside point: root at t > 0
+    if (F(hi) > 0.0) {    // outside point: the root is at t > 0
+      lo = 0.0;
+      hi = (A + sqrt(x * x + y * y)) * (A + sqrt(x * x + y * y));
+    }
     for (int it = 0; it < 100; it++) {
       const double mid = 0.5 * (lo + hi);
       if (F(mid) > 0.0) lo = mid;
