@@ -143,6 +143,13 @@ void FixSPHSlip::init()
                  modify->fix[ifix]->style);
   }
   SPHSlipCompat::request_fix_full(neighbor, this, 0);
+
+  // a moving wall's particles carry its velocity from the first force on
+  if (moving) {
+    double **v = atom->v;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (mask[i] & groupbit) v[i][0] = vwall[0], v[i][1] = vwall[1], v[i][2] = vwall[2];
+  }
 }
 
 void FixSPHSlip::init_list(int /*id*/, NeighList *ptr)
@@ -152,12 +159,6 @@ void FixSPHSlip::init_list(int /*id*/, NeighList *ptr)
 
 void FixSPHSlip::setup(int /*vflag*/)
 {
-  if (moving) {
-    double **v = atom->v;
-    int *mask = atom->mask;
-    for (int i = 0; i < atom->nlocal; i++)
-      if (mask[i] & groupbit) v[i][0] = vwall[0], v[i][1] = vwall[1], v[i][2] = vwall[2];
-  }
   check_geometry();
 }
 

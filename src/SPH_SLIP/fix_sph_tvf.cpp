@@ -226,7 +226,12 @@ void FixSPHTVF::initial_integrate(int /*vflag*/)
 
 void FixSPHTVF::pre_force(int /*vflag*/)
 {
-  if (reset_every > 0 && update->ntimestep % reset_every == 0) pair->density_summation();
+  // summed densities must reach the ghosts before the boundary fixes read
+  // their fluid neighbours (else owned and ghost neighbours disagree)
+  if (reset_every > 0 && update->ntimestep % reset_every == 0) {
+    pair->density_summation();
+    if (!boundaries.empty()) comm_ghosts();
+  }
   update_boundaries();
   comm_ghosts();
 }

@@ -1,0 +1,260 @@
+"""fix sph/slip validation beyond the steady Poiseuille profiles of
+test_slip.py, with real lmp runs (doc/validation_slip.rst has the numbers):
+
+* start-up Poiseuille flow with equal slip on both walls against the
+  eigenfunction series of python/sph_slip/analytic.py,
+* plane Couette flow with different slip lengths on a resting and a moving
+  wall (examples/couette_slip),
+* the d_E guard in a channel whose fluid is pressed onto the lower wall,
+* 1 vs 2 MPI ranks with both walls split between the ranks.
+"""
+import math
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES, ROOT, run_lmp
+
+sys.path.insert(0, str(ROOT / "python"))
+from sph_slip.analytic import couette_slip, near_wall_fit, startup_poiseuille  # noqa: E402
+
+COMMON = EXAMPLES / "common" / "channel.lmp"
+D, NU = 1.0, 1.0
+
+
+# ---------------------------------------------------------------------------
+# 1. start-up Poiseuille flow, slip length b on both walls
+# ---------------------------------------------------------------------------
+
+STARTUP_N = 40
+STARTUP_FB = 2 * NU / D ** 2          # U0 = fb d^2 / (2 nu) = 1
+# The slowest mode decays with nu lambda_1^2 = 2.47 (b = 0) and 1.73 (b = 0.2):
+# the four times run from the early, wall-free acceleration (u ~ fb t) to
+# 97% (b = 0) and 92% (b = 0.2) of the steady centreline velocity.  They are
+# multiples of the 50-step output interval of the deck (50 dt = 1/64).
+STARTUP_TIMES = (0.125, 0.375, 0.75, 1.5)
+# Weakly compressible SPH at c = 10 U0: Mach 0.1-0.14, so O(Ma^2) ~ 1-2%
+# compressibility error in transients; 2% is the method's accuracy claim.
+STARTUP_TOL = 0.02
+
+
+@pytest.mark.parametrize("b", [0.0, 0.2])
+def test_startup_poiseuille_centreline(tmp_path, b):
+    run_lmp(EXAMPLES / "poiseuille_slip" / "in.poiseuille_slip", tmp_path,
+            {"N": STARTUP_N, "Llo": b, "Lup": b, "tend": max(STARTUP_TIMES), "common": COMMON})
+    series = np.loadtxt(tmp_path / "centre.dat")
+    assert np.all(np.isfinite(series))
+    dx = 2 * D / STARTUP_N
+    for t in STARTUP_TIMES:
+        k = np.flatnonzero(np.abs(series[:, 0] - t) < 1e-9)
+        assert k.size, f"t = {t} not in centre.dat"
+        u = series[k[-1], 1]
+        with warnings.catch_warnings():  # quad's round-off notes on high modes
+            warnings.simplefilter("ignore")
+            ue = float(startup_poiseuille(dx / 2, t, D, b, STARTUP_FB, NU))
+        assert abs(u / ue - 1) <= STARTUP_TOL, (b, t, u, ue)
+
+
+# ---------------------------------------------------------------------------
+# 2. plane Couette flow with slip on both walls, upper wall moving
+# ---------------------------------------------------------------------------
+
+COUETTE = dict(N=40, Llo=0.1, Lup=0.3, U=1.0)   # the deck's defaults (tend 8)
+COUETTE_TOL = 0.01
+
+
+def test_couette_slip(tmp_path):
+    c = COUETTE
+    run_lmp(EXAMPLES / "couette_slip" / "in.couette_slip", tmp_path,
+            {"N": c["N"], "Llo": c["Llo"], "Lup": c["Lup"], "U": c["U"], "common": COMMON})
+    data = np.loadtxt(tmp_path / "profile.dump", skiprows=9)
+    y, u = data[:, 2], data[:, 3]
+    assert np.all(np.isfinite(u))
+    dx = 2 * D / c["N"]
+    gamma = c["U"] / (2 * D + c["Llo"] + c["Lup"])
+    ue = couette_slip(y, D, c["U"], c["Llo"], c["Lup"])
+    l2 = math.sqrt(np.sum((u - ue) ** 2) / np.sum(ue ** 2))
+    assert l2 <= COUETTE_TOL, l2
+    slope = np.polyfit(y, u, 1)[0]
+    assert abs(slope / gamma - 1) <= COUETTE_TOL, (slope, gamma)
+    # fluid velocity extrapolated to each wall
+    uw_lo, _ = near_wall_fit(y, u, -D, -1, dx)
+    uw_up, _ = near_wall_fit(y, u, D, 1, dx)
+    assert abs(uw_lo / (gamma * c["Llo"]) - 1) <= COUETTE_TOL, (uw_lo, gamma * c["Llo"])
+    assert abs(uw_up / (c["U"] - gamma * c["Lup"]) - 1) <= COUETTE_TOL, uw_up
+    # and the slip velocity of the moving wall, wall minus fluid
+    assert abs((c["U"] - uw_up) / (gamma * c["Lup"]) - 1) <= COUETTE_TOL, uw_up
+
+
+# ---------------------------------------------------------------------------
+# 3. the d_E guard: fluid pressed onto the lower wall
+# ---------------------------------------------------------------------------
+
+CROWD_DECK = """
+variable N       index 20
+variable Llo     index 0.0
+variable Lup     index 0.0
+variable c       index 10.0
+variable reset   index 10
+variable dtfrac  index 1.0
+variable vup     index 0.0
+variable fb      index 2.0
+variable fby     index -15.0
+variable tend    index 3.0
+variable d       equal 1.0
+variable dx      equal 2*${d}/${N}
+variable Lx      equal 10*${dx}
+variable nu      equal 1.0
+include         ${common}
+compute         rho fluid sph/rho/atom
+variable        t equal time
+variable        ke equal f_tvf[3]
+variable        drho equal f_tvf[2]
+variable        ng equal f_lower[2]
+variable        dE equal f_lower[3]
+variable        na equal atoms
+thermo_modify   lost error
+run             0
+fix             series all print 10 "${t} ${ke} ${drho} ${ng} ${dE} ${na}" file series.dat screen no
+run             $(floor(v_tend/dt+0.5))
+dump            fin fluid custom 1 final.dump id y vx vy c_rho
+dump_modify     fin sort id format float %.15g
+run             0 post no
+"""
+CROWD = dict(N=20, g=15.0, c=10.0, fb=2.0, tend=3.0)
+
+
+def test_guard_keeps_crowded_wall_stable(tmp_path):
+    """Body force g = 15 toward the lower wall besides the driving fb along x:
+    hydrostatic compression eps = g d / c^2 = 0.15, so the first fluid layers
+    are pushed toward the wall and d_E of the boundary particles falls far
+    below its uncrowded value (~0.5 h).  With the default guard (0.5 h) the run
+    stays finite and physical."""
+    p = CROWD
+    deck = tmp_path / "in.crowd"
+    deck.write_text(CROWD_DECK)
+    run_lmp(deck, tmp_path, {"N": p["N"], "fby": -p["g"], "c": p["c"], "fb": p["fb"],
+                             "tend": p["tend"], "common": COMMON})
+    s = np.loadtxt(tmp_path / "series.dat")
+    t, ke, drho, nguard, dE, natoms = s.T
+    assert abs(t[-1] - p["tend"]) < 1e-9
+    assert np.all(np.isfinite(s))
+    n0 = p["N"] * 10 + 2 * 3 * 10
+    assert np.all(natoms == n0)
+
+    dx = 2 * D / p["N"]
+    h = dx                       # quintic kernel, cutoff 3 dx
+    eps = p["g"] * D / p["c"] ** 2
+    # the guard was active, and not only on grazing deep particles: d_E fell
+    # below half the guard, yet no fluid entered the wall (d_E > 0: the
+    # Shepard average of the fluid neighbours stays on the fluid side)
+    assert nguard.max() > 0
+    assert dE.min() < 0.25 * h, dE.min() / h
+    assert dE.min() > 0.0, dE.min() / h
+
+    # bounded kinetic energy: steady no-slip Poiseuille energy of the x flow
+    # (start-up stays below it) plus the largest kinetic energy a linear
+    # acoustic response released from rest can take from the body force,
+    # half the potential energy released at hydrostatic equilibrium
+    Lx = 10 * dx
+    U0 = p["fb"] * D ** 2 / (2 * NU)
+    ke_x = 0.5 * Lx * U0 ** 2 * 16 / 15 * D
+    yc = -(D / math.tanh(eps) - D / eps)              # centroid of rho ~ exp(-eps y/d)
+    ke_y = 0.5 * (2 * D * Lx) * p["g"] * abs(yc)
+    assert ke.max() <= ke_x + ke_y, (ke.max(), ke_x, ke_y)
+    # bounded density: the hydrostatic deviation at the wall,
+    # rho/rho0 = eps/sinh(eps) exp(eps), at most doubled by the dynamic
+    # overshoot of a linear response started from rest
+    static = eps / math.sinh(eps) * math.exp(eps) - 1
+    assert drho.max() <= 2 * static, (drho.max(), static)
+
+    # and the end state is hydrostatic: c^2 d(ln rho)/dy = -g (linear EOS);
+    # t = 3 is many viscous times (2d)^2/(pi^2 nu) = 0.4 of the lowest
+    # acoustic mode, which is down to a few percent or less
+    f = np.loadtxt(tmp_path / "final.dump", skiprows=9)
+    slope = np.polyfit(f[:, 1], np.log(f[:, 4]), 1)[0]
+    assert abs(slope * p["c"] ** 2 / -p["g"] - 1) <= 0.05, slope
+
+
+# ---------------------------------------------------------------------------
+# 4. 1 vs 2 MPI ranks, each wall split between the ranks
+# ---------------------------------------------------------------------------
+
+MPI_DECK = """
+variable N       index 20
+variable Llo     index 0.1
+variable Lup     index 0.3
+variable c       index 10.0
+variable reset   index 10
+variable dtfrac  index 1.0
+variable vup     index 1.0
+variable fb      index 2.0
+variable nsteps  index 500
+variable np      index 1
+variable procs   index "2 1 1"
+variable d       equal 1.0
+variable dx      equal 2*${d}/${N}
+variable Lx      equal 20*${dx}
+variable nu      equal 1.0
+if "${np} > 1" then "processors ${procs}"
+include         ${common}
+# IDs by position, so that they name the same particles on any processor count
+reset_atom_ids  sort yes
+thermo_modify   lost error
+thermo          100
+run             ${nsteps}
+write_dump      all custom state.dump id type x y vx vy modify sort id format float %.17g
+"""
+
+
+def _two_runs(tmp_path, reset, procs):
+    deck = tmp_path / "in.split"
+    deck.write_text(MPI_DECK)
+    states = []
+    for np_ in (1, 2):
+        wd = tmp_path / f"np{np_}"
+        wd.mkdir()
+        out = run_lmp(deck, wd, {"reset": reset, "np": np_, "procs": procs, "common": COMMON},
+                      np=np_)
+        if np_ == 2:
+            assert f"{procs.replace(' ', ' by ')} MPI processor grid" in out
+        states.append(np.loadtxt(wd / "state.dump", skiprows=9))
+    return states
+
+
+def _max_rel_dvx(a, b):
+    assert a.shape == b.shape and a.shape[0] == 20 * 20 + 2 * 3 * 20
+    np.testing.assert_array_equal(a[:, :2], b[:, :2])        # same ids and types
+    fluid = a[:, 1] == 1
+    assert np.abs(a[fluid, 4]).max() > 0.5                   # the flow has started
+    return np.abs(a[fluid, 4] - b[fluid, 4]).max() / np.abs(a[fluid, 4]).max()
+
+
+# Couette + Poiseuille (fb = 2, upper wall at U = 1), Llo = 0.1, Lup = 0.3,
+# 20 across, box 20 dx long: with "processors 2 1 1" each wall spans both
+# ranks and the moving wall's particles cross the rank boundary during the
+# 500 steps.  Only the summation order may differ: 1e-10 relative.
+MPI_TOL = 1e-10
+
+
+def test_two_ranks_walls_split_no_density_reset(tmp_path):
+    a, b = _two_runs(tmp_path, 0, "2 1 1")
+    rel = _max_rel_dvx(a, b)
+    assert rel <= MPI_TOL, rel
+
+
+def test_two_ranks_walls_split_with_density_reset(tmp_path):
+    a, b = _two_runs(tmp_path, 10, "2 1 1")
+    rel = _max_rel_dvx(a, b)
+    assert rel <= MPI_TOL, rel
+
+
+def test_two_ranks_walls_unsplit_with_density_reset(tmp_path):
+    """Control: split across the channel (y), each wall
+    lies on one rank and its boundary particles see the same ghost
+    neighbours as in serial (the periodic images): identical again."""
+    a, b = _two_runs(tmp_path, 10, "1 2 1")
+    rel = _max_rel_dvx(a, b)
+    assert rel <= MPI_TOL, rel
