@@ -28,7 +28,7 @@ static constexpr int NBODY = 7;    // r'(2), G'(2), n'(2), depth
 
 /* ----------------------------------------------------------------------
    fix ID group rigid/ellipse a b xc yc theta_deg [rho_s v] [bodyforce yes|no]
-       [repulsion yes|no] [cm v] [eps v] [dr v] [umax v]
+       [repulsion yes|no] [cm v] [eps v] [dr v] [umax v] [vx v] [vy v] [omega v]
 ------------------------------------------------------------------------- */
 
 FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
@@ -45,6 +45,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
   theta = utils::numeric(FLERR, arg[7], false, lmp) * M_PI / 180.0;
   if (a <= 0.0 || b <= 0.0) error->all(FLERR, "Fix rigid/ellipse: semi-axes {} {} must be > 0", arg[3], arg[4]);
 
+  vc[0] = vc[1] = omega = 0.0;
   int iarg = 8;
   while (iarg < narg) {
     const char *key = arg[iarg];
@@ -68,11 +69,13 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     else if (strcmp(key, "eps") == 0) eps = positive();
     else if (strcmp(key, "dr") == 0) drep = positive();
     else if (strcmp(key, "umax") == 0) umax_given = positive();
+    else if (strcmp(key, "omega") == 0) omega = utils::numeric(FLERR, val, false, lmp);
+    else if (strcmp(key, "vx") == 0) vc[0] = utils::numeric(FLERR, val, false, lmp);
+    else if (strcmp(key, "vy") == 0) vc[1] = utils::numeric(FLERR, val, false, lmp);
     else error->all(FLERR, "Illegal fix rigid/ellipse command: unknown keyword {}", key);
     iarg += 2;
   }
 
-  vc[0] = vc[1] = omega = 0.0;
   fsum[0] = fsum[1] = tsum = fwall[0] = fwall[1] = twall = 0.0;
   acc[0] = acc[1] = alpha = 0.0;
   gap[0] = gap[1] = INFINITY;
