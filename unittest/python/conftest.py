@@ -19,7 +19,11 @@ def run_lmp(deck, cwd, variables=None, np=1, timeout=1800):
         cmd += ["-var", str(k), str(v)]
     if np > 1:
         cmd = ["mpirun", "-np", str(np), "--oversubscribe"] + cmd
-    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    # an explicit environment: once a test has used the LAMMPS Python module
+    # in this process, MPI_Init has set Open MPI/PMIx variables at the C level
+    # and a child mpirun inheriting them fails at once without a message
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PMIX", "OMPI_COMM", "OMPI_MCA_ess"))}
+    res = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=env)
     if res.returncode != 0:
         raise RuntimeError(f"lmp failed ({res.returncode}):\n{res.stdout[-3000:]}\n{res.stderr[-2000:]}")
     return res.stdout
