@@ -34,7 +34,8 @@ static constexpr int NBODY = 7;    // r'(2), G'(2), n'(2), depth
 FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rho_s(-1.0), bodyforce(1), cm_given(-1.0), eps(1e-4), drep(-1.0),
     umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), dtv(0.0), dtf(0.0),
-    body_set(0), body(nullptr), hub(nullptr)
+    body_set(0), torque_correction(1), tcorr(0.0), perimeter(0.0), body(nullptr), hub(nullptr),
+    slipfix(nullptr)
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
   if (narg < 8) error->all(FLERR, "Illegal fix rigid/ellipse command: expected a b xc yc theta");
@@ -69,6 +70,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     else if (strcmp(key, "eps") == 0) eps = positive();
     else if (strcmp(key, "dr") == 0) drep = positive();
     else if (strcmp(key, "umax") == 0) umax_given = positive();
+    else if (strcmp(key, "torque/correct") == 0) torque_correction = yesno();
     else if (strcmp(key, "omega") == 0) omega = utils::numeric(FLERR, val, false, lmp);
     else if (strcmp(key, "vx") == 0) vc[0] = utils::numeric(FLERR, val, false, lmp);
     else if (strcmp(key, "vy") == 0) vc[1] = utils::numeric(FLERR, val, false, lmp);
@@ -126,6 +128,7 @@ void FixRigidEllipse::init()
       auto s = dynamic_cast<FixSPHSlip *>(f);
       if (s->surface_fix() && strcmp(s->surface_fix(), id) == 0) {
         has_slip = 1;
+        slipfix = s;
         if (s->igroup != igroup)
           error->all(FLERR, "Fix rigid/ellipse {}: its fix sph/slip {} must use the same group", id,
                      s->id);
@@ -146,6 +149,10 @@ void FixRigidEllipse::init()
 
   if (rho_s < 0.0) rho_s = pair->eos.rho0;    // neutrally buoyant
   mass = rho_s * M_PI * a * b;
+  eta_fluid = pair->max_viscosity();
+  // Ramanujan's perimeter of the ellipse
+  const double hq = (a - b) * (a - b) / ((a + b) * (a + b));
+  perimeter = M_PI * (a + b) * (1.0 + 3.0 * hq / (10.0 + sqrt(4.0 - 3.0 * hq)));
   inertia = mass * (a * a + b * b) / 4.0;
 
   // repulsion range: the lattice spacing m / rho0 of the body's particles
@@ -369,6 +376,18 @@ void FixRigidEllipse::post_force(int /*vflag*/)
   fsum[0] = tot[0] * ftm2v;
   fsum[1] = tot[1] * ftm2v;
   tsum = tot[2] * ftm2v;
+  // The viscous pair force eta (v_i - v_j) W'/r is a Laplacian form: the
+  // momentum it carries through a surface is eta grad(u) . n, not the
+  // traction eta (grad u + grad u^T) . n. The difference, eta (grad u)^T . n,
+  // adds up to a torque eta * circulation of the fluid velocity on the
+  // surface and no net force (for a rigid no-slip surface the circulation is
+  // 2 A Omega: a spinning body would feel half its resistance). Remove it;
+  // the circulation is the body's 2 A Omega plus that of the slip velocity.
+  if (torque_correction) {
+    const double gamma = 2.0 * M_PI * a * b * omega + perimeter * slipfix->mean_slip_velocity();
+    tcorr = -eta_fluid * gamma;
+    tsum += tcorr;
+  }
   wall_repulsion();
   const double *g = hub->gravity;
   acc[0] = (fsum[0] + fwall[0]) / mass + (bodyforce ? g[0] : 0.0);

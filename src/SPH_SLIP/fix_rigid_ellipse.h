@@ -56,7 +56,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   double memory_usage() override;
 
  protected:
-  double a, b, rho_s, mass, inertia;
+  double a, b, rho_s, mass, inertia, eta_fluid;
   double xc[2], theta;      // centre (unwrapped) and orientation (unwrapped)
   double vc[2], omega;      // velocity and angular velocity
   double fsum[2], tsum;     // fluid force and torque, last step
@@ -68,9 +68,12 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   double gap[2];            // gap to the first two walls
   double dtv, dtf;
   int body_set;             // body-frame arrays are filled
+  int torque_correction;    // remove the Laplacian-form torque eta * circulation
+  double tcorr, perimeter;
   double **body;            // per atom: body-frame r' (2), nearest point G' (2), normal n' (2), depth
 
   FixSPHTVF *hub;
+  FixSPHSlip *slipfix;
   struct Wall {
     double point[3], normal[3];
   };

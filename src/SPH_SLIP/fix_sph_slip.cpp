@@ -34,6 +34,7 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), slip(0.0), guard(0.5), moving(0), surface_id(nullptr), surface(nullptr),
     hub(nullptr), pair(nullptr), list(nullptr), warned(0)
 {
+  slipsum[0] = slipsum[1] = 0.0;
   if (!atom->rho_flag) error->all(FLERR, "Fix sph/slip requires atom_style sph");
   for (int k = 0; k < 3; k++) point[k] = normal[k] = vwall[k] = 0.0;
   stats[0] = stats[1] = stats[3] = 0.0;
@@ -256,6 +257,7 @@ void FixSPHSlip::update_boundary()
   const double *g = hub->gravity;
   const int freeslip = std::isinf(slip);
   double nactive = 0.0, nguard = 0.0, dEseen = INFINITY, depthmax = 0.0;
+  double sus = 0.0, sws = 0.0;
 
   const int inum = list->inum;
   int *ilist = list->ilist, *numneigh = list->numneigh;
@@ -308,16 +310,33 @@ void FixSPHSlip::update_boundary()
     if (freeslip) ct = 1.0, cg = 0.0;
     else ct = (slip - depth) / (slip + dE), cg = (dE + depth) / (slip + dE);
     const double vn = -(depth / dE) * (vEn - vGn) + vGn;
+    // slip velocity at G: the Navier profile between E and the surface,
+    // u(0) - v_G = L/(L + d_E) (v_E - v_G) (tangential; v_E - v_G free slip)
+    {
+      const double cs = freeslip ? 1.0 : slip / (slip + dE);
+      const double ut = (vE[1] - vg[1]) * n[0] - (vE[0] - vg[0]) * n[1];    // . t, t = (-n_y, n_x)
+      sus += sw * cs * ut;
+      sws += sw;
+    }
     for (int k = 0; k < 3; k++)
       vaux[i][k] = ct * (vE[k] - vEn * n[k]) + cg * (vg[k] - vGn * n[k]) + vn * n[k];
     double p = sp;
     for (int k = 0; k < 3; k++) p += (g[k] - ag[k]) * sr[k];
     rho[i] = eos.density(p * inv);
   }
+  slipsum[0] = sus;
+  slipsum[1] = sws;
   stats[0] = nactive;
   stats[1] = nguard;
   stats[2] = dEseen;
   stats[3] = depthmax;
+}
+
+double FixSPHSlip::mean_slip_velocity()
+{
+  double all[2];
+  MPI_Allreduce(slipsum, all, 2, MPI_DOUBLE, MPI_SUM, world);
+  return all[1] > 0.0 ? all[0] / all[1] : 0.0;
 }
 
 /* ----------------------------------------------------------------------

@@ -51,6 +51,11 @@ class FixSPHSlip : public Fix, public SPHSurface {
     return true;
   }
 
+  // mean tangential slip velocity (u_fluid - v_G) . t at the surface, t the
+  // counter-clockwise tangent (2D), weighted by each particle's Shepard sum
+  // (last update, all ranks): the slip part of the surface circulation
+  double mean_slip_velocity();
+
   double slip;       // slip length L_s (INFINITY = free slip)
   double guard;      // lower bound of d_E in units of the kernel's h (0 = off)
 
@@ -63,6 +68,7 @@ class FixSPHSlip : public Fix, public SPHSurface {
   PairSPHTVF *pair;
   class NeighList *list;
   double stats[4];    // active, guarded, min d_E, max depth (global, last step)
+  double slipsum[2];  // sum of w (u_slip . t) and of w, local, last step
   int warned;
 
   void check_geometry();
