@@ -9,6 +9,7 @@ test_slip.py, with real lmp runs (doc/validation_slip.rst has the numbers):
 * 1 vs 2 MPI ranks with both walls split between the ranks.
 """
 import math
+import pathlib
 import sys
 import warnings
 
@@ -258,3 +259,25 @@ def test_two_ranks_walls_unsplit_with_density_reset(tmp_path):
     a, b = _two_runs(tmp_path, 10, "1 2 1")
     rel = _max_rel_dvx(a, b)
     assert rel <= MPI_TOL, rel
+
+
+# ---------------------------------------------------------------------------
+# 5. restart with slip walls (one of them moving)
+# ---------------------------------------------------------------------------
+
+def test_restart_with_slip_walls(tmp_path):
+    """run 2N == run N, write_restart | read_restart (fixes redefined), run N:
+    the walls keep no state of their own, the fluid's restart data does the
+    rest; bit for bit up to 1e-13 relative."""
+    deck = pathlib.Path(__file__).parent / "decks" / "in.restart_channel"
+    for mode in ("full", "write", "read"):
+        run_lmp(deck, tmp_path, {"mode": mode})
+    full = np.loadtxt(tmp_path / "state.full", skiprows=9)
+    cont = np.loadtxt(tmp_path / "state.read", skiprows=9)
+    assert full.shape == cont.shape
+    np.testing.assert_array_equal(full[:, 0], cont[:, 0])
+    dx = full[:, 1] - cont[:, 1]
+    dx -= np.round(dx)  # periodic in x (length 1)
+    assert np.abs(dx).max() <= 1e-13
+    assert np.abs(full[:, 2] - cont[:, 2]).max() <= 1e-13
+    assert np.abs(full[:, 3:] - cont[:, 3:]).max() <= 1e-13 * np.abs(full[:, 3:]).max()
