@@ -34,7 +34,7 @@ static constexpr int NBODY = 7;    // r'(2), G'(2), n'(2), depth
 FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rho_s(-1.0), bodyforce(1), cm_given(-1.0), eps(1e-4), drep(-1.0),
     umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), dtv(0.0), dtf(0.0),
-    body_set(0), torque_correction(1), tcorr(0.0), perimeter(0.0), body(nullptr), hub(nullptr),
+    body_set(0), restored(0), torque_correction(1), tcorr(0.0), perimeter(0.0), body(nullptr), hub(nullptr),
     slipfix(nullptr)
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
@@ -342,7 +342,11 @@ void FixRigidEllipse::setup(int vflag)
   for (int w = 0; w < (int) walls.size() && w < 2; w++)
     if (gap[w] < 0.0)
       error->all(FLERR, "Fix rigid/ellipse {}: the ellipse overlaps a wall (gap {:.4g})", id, gap[w]);
-  post_force(vflag);
+  // after a restart keep the stored accelerations of the last step (the
+  // setup force differs from it: velocities are at the full step now), as
+  // fix sph/tvf does for the fluid, so the run continues as if uninterrupted
+  if (!restored) post_force(vflag);
+  restored = 0;
   place_particles();
 }
 
@@ -529,6 +533,7 @@ void FixRigidEllipse::restart(char *buf)
   acc[1] = list[7];
   alpha = list[8];
   body_set = 1;
+  restored = 1;
 }
 
 double FixRigidEllipse::memory_usage()

@@ -68,6 +68,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   double gap[2];            // gap to the first two walls
   double dtv, dtf;
   int body_set;             // body-frame arrays are filled
+  int restored;             // state read from a restart file: keep acc/alpha at setup
   int torque_correction;    // remove the Laplacian-form torque eta * circulation
   double tcorr, perimeter;
   double **body;            // per atom: body-frame r' (2), nearest point G' (2), normal n' (2), depth

@@ -56,3 +56,16 @@ def test_trajectory_serial_equals_two_ranks(tmp_path):
     for col in range(1, 7):
         scale = np.abs(a[:, col]).max()
         assert np.abs(a[:, col] - b[:, col]).max() <= 1e-8 * max(scale, 1e-12), col
+
+
+def test_restart_continues_body_state(tmp_path):
+    """run 2N == run N, write_restart | read_restart (fixes redefined), run N:
+    the body state (X, Y, theta, U, V, Omega) agrees to 1e-12 of its scale
+    (the restart carries the body state, its accelerations and the fluid's)."""
+    deck = DECKS / "in.restart_ellipse"
+    outs = {m: run_lmp(deck, tmp_path, {"mode": m, "common": COMMON}) for m in ("full", "write", "read")}
+    body = {m: np.array([float(v) for v in o.split("BODY")[-1].split()[:6]]) for m, o in outs.items()}
+    full, cont, half = body["full"], body["read"], body["write"]
+    assert np.abs(full - half).max() > 1e-3  # the body moved in the second half
+    scale = np.array([2.0, 0.7, 1.0, 1.0, 1.0, 1.0])  # box, half width, rad, U0, U0, U0/a
+    assert np.all(np.abs(full - cont) <= 1e-12 * scale), (full - cont)
