@@ -1,0 +1,140 @@
+"""sph_slip sweeps: config expansion, and a tiny real sweep of two coarse
+cases of the flagship deck through the LAMMPS Python module, with resume."""
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from sph_slip import runner, sweep
+
+CONFIG = """
+[sweep]
+outdir = "runs"
+jobs = 2
+
+[defaults]
+res = 3
+tend = 0.2
+
+[[grid]]
+Lup = [0.0, 0.5]
+"""
+
+
+def test_expand_grid_zip_and_blocks():
+    """Lists are crossed, zip tables vary together, blocks are united and
+    duplicates dropped; the paper's L_up = L_lo family is expressible."""
+    cfg = {"defaults": {"res": 5, "Re": [1, 10]},
+           "grid": [{"beta": [1.1, 1.4], "Lup": [0.1, 2.0], "Llo": 0.0},
+                    {"beta": 1.4, "zip": {"Lup": [0.0, 0.4], "Llo": [0.0, 0.4]},
+                     "Re": 1},
+                    {"beta": 1.4, "zip": [{"X0": [2, 2], "Y0": [0.2, -0.3], "theta0": [0, 45]}],
+                     "Re": 1, "Lup": 0.0, "Llo": 0.0}]}
+    cases = sweep.expand(cfg)
+    assert len([c for c in cases if "Llo" in c and c["Llo"] == 0.0 and c.get("Lup") in (0.1, 2.0)]) == 8
+    tied = [c for c in cases if c.get("Llo") == 0.4]
+    assert tied == [{"res": 5, "Re": 1, "beta": 1.4, "Lup": 0.4, "Llo": 0.4}]
+    starts = [(c["Y0"], c["theta0"]) for c in cases if "Y0" in c]
+    assert starts == [(0.2, 0), (-0.3, 45)]
+    # block 2's (Lup 0, Llo 0) differs from block 3's (which adds X0, Y0, theta0)
+    assert len(cases) == 8 + 2 + 2
+    assert len({runner.case_id(c) for c in cases}) == len(cases)
+    with pytest.raises(ValueError):
+        sweep.expand({"grid": [{"zip": {"Lup": [0, 1], "Llo": [0]}}]})
+
+
+def test_chunks_partition_the_cases():
+    cases = [{"i": i} for i in range(7)]
+    parts = [sweep.select_chunk(cases, f"{i}/3") for i in range(3)]
+    assert sorted(c["i"] for p in parts for c in p) == list(range(7))
+    with pytest.raises(ValueError):
+        sweep.select_chunk(cases, "3/3")
+
+
+def test_case_id_stable_and_distinct():
+    a = runner.case_id({"beta": 1.4, "Lup": 0.5})
+    assert a == runner.case_id({"Lup": 0.5, "beta": 1.4})
+    assert a != runner.case_id({"beta": 1.4, "Lup": 0.50001})
+    assert "/" not in runner.case_id({"x": "a/b"})
+
+
+def _mtimes(out):
+    return {p.parent.name: p.stat().st_mtime_ns for p in out.glob("*/result.json")}
+
+
+def test_tiny_sweep_end_to_end_and_resume(tmp_path):
+    """Two coarse cases (b/dx 3, tend 0.2) through the LAMMPS Python module in
+    two processes; each result.json records parameters, versions, time-limit
+    stop and a classification. Re-running skips both (result.json untouched);
+    after deleting one result only that case runs again."""
+    cfg = tmp_path / "sweep.toml"
+    cfg.write_text(CONFIG)
+    rep = sweep.run_sweep(cfg, progress=False)
+    assert rep["failed"] == [] and len(rep["done"]) == 2 and rep["skipped"] == []
+    out = tmp_path / "runs"
+    results = sweep.collect(out)
+    assert sorted(r["params"]["Lup"] for r in results) == [0.0, 0.5]
+    for r in results:
+        assert r["status"] == "done" and r["stop"] == "time_limit"
+        assert r["params"]["res"] == 3 and r["params"]["tend"] == 0.2
+        assert isinstance(r["lammps_version"], int) and r["lammps_version"] > 20000000
+        assert r["code_version"] and r["code_version"] != "unknown"
+        assert r["time"] == pytest.approx(0.2, abs=0.01)
+        assert r["classification"]["motion"] in ("lying", "standing", "tumbling", "leaning",
+                                                 "rolling", "inclined")
+        d = out / r["case"]
+        assert (d / "log.lammps").is_file() and (d / "traj.dat").is_file()
+        assert not list(d.glob(".*tmp*"))           # no temporary file left behind
+    # the two cases differ (slip on the upper wall changes the flow)
+    u = {r["params"]["Lup"]: json.dumps(r["classification"]) for r in results}
+    assert u[0.0] != u[0.5]
+
+    before = _mtimes(out)
+    rep2 = sweep.run_sweep(cfg, progress=False)
+    assert rep2["done"] == [] and len(rep2["skipped"]) == 2
+    assert _mtimes(out) == before
+
+    victim = sorted(before)[0]
+    (out / victim / "result.json").unlink()
+    rep3 = sweep.run_sweep(cfg, progress=False)
+    assert [os.path.basename(d) for d in rep3["done"]] == [victim]
+    after = _mtimes(out)
+    assert set(after) == set(before)
+    for name in before:
+        assert (after[name] == before[name]) == (name != victim)
+
+
+def test_cli_run_and_list(tmp_path):
+    """`python3 -m sph_slip run` writes result.json for one case in-process;
+    `list` reports the config's cases as todo."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(runner._MPI_ENV_PREFIXES)}
+    r = subprocess.run([sys.executable, "-m", "sph_slip", "run", "-p", "res=3", "-p", "tend=0.1",
+                        "-p", "Lup=0.2", "-o", str(tmp_path / "one")],
+                       capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    res = json.loads((tmp_path / "one" / "result.json").read_text())
+    assert res["params"] == {"res": 3, "tend": 0.1, "Lup": 0.2}
+    cfg = tmp_path / "s.toml"
+    cfg.write_text(CONFIG)
+    r = subprocess.run([sys.executable, "-m", "sph_slip", "list", str(cfg)],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert len(lines) == 2 and all(line.startswith("todo ") for line in lines)
+
+
+def test_failed_case_recorded_and_retried(tmp_path):
+    """A case LAMMPS rejects (beta not a number) is reported failed with a
+    failed.json and no result.json, does not stop the good case, and is
+    retried (not skipped) by the next sweep."""
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text('[defaults]\nres = 3\ntend = 0.1\n[[grid]]\nbeta = [1.4, "abc"]\n')
+    rep = sweep.run_sweep(cfg, jobs=1, progress=False)
+    assert len(rep["done"]) == 1 and len(rep["failed"]) == 1
+    bad = tmp_path / "runs" / os.path.basename(rep["failed"][0][0])
+    assert (bad / "failed.json").is_file() and not (bad / "result.json").exists()
+    assert "ERROR" in json.loads((bad / "failed.json").read_text())["error"]
+    rep2 = sweep.run_sweep(cfg, jobs=1, progress=False)
+    assert len(rep2["skipped"]) == 1 and len(rep2["failed"]) == 1 and rep2["done"] == []
