@@ -339,9 +339,17 @@ void FixRigidEllipse::setup(int vflag)
 {
   // gap check at the start, then forces and particle velocities
   wall_repulsion();
-  for (int w = 0; w < (int) walls.size() && w < 2; w++)
+  for (int w = 0; w < (int) walls.size() && w < 2; w++) {
     if (gap[w] < 0.0)
       error->all(FLERR, "Fix rigid/ellipse {}: the ellipse overlaps a wall (gap {:.4g})", id, gap[w]);
+    // starting inside the range, the stiff repulsion does its whole work at
+    // once (measured: a gap of 0.56 dr throws the body past the sound speed)
+    if (repulsion_on && gap[w] < drep && comm->me == 0)
+      error->warning(FLERR,
+                     "Fix rigid/ellipse {}: the ellipse starts {:.4g} from a wall, inside the "
+                     "repulsion range dr = {:.4g}",
+                     id, gap[w], drep);
+  }
   // after a restart keep the stored accelerations of the last step (the
   // setup force differs from it: velocities are at the full step now), as
   // fix sph/tvf does for the fluid, so the run continues as if uninterrupted
