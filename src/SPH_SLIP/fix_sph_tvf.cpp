@@ -272,7 +272,23 @@ void FixSPHTVF::final_integrate()
     v[i][1] += dtf * (k[1] + gy);
     v[i][2] += dtf * (k[2] + gz);
     rho[i] += dtf * k[3];
+    // an unstable run stops here with a message, before a NaN position
+    // reaches LAMMPS' binning (which can corrupt memory)
+    if (!std::isfinite(v[i][0] + v[i][1] + v[i][2] + rho[i])) unstable(i);
   }
+}
+
+// one rank found it: print and flush before the abort (lmp's abort path
+// loses buffered output)
+void FixSPHTVF::unstable(int i)
+{
+  const std::string msg = fmt::format(
+      "Fix sph/tvf: atom {} has a non-finite velocity or density at step {}: the run is "
+      "unstable (time step, sound speed, body force or boundary guard)",
+      atom->tag[i], update->ntimestep);
+  if (screen) fprintf(screen, "ERROR on proc %d: %s\n", comm->me, msg.c_str()), fflush(screen);
+  if (logfile) fprintf(logfile, "ERROR on proc %d: %s\n", comm->me, msg.c_str()), fflush(logfile);
+  error->one(FLERR, msg);
 }
 
 void FixSPHTVF::save_kick()

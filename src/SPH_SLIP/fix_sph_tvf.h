@@ -74,6 +74,7 @@ class FixSPHTVF : public Fix {
   std::vector<FixSPHSlip *> boundaries;
 
   void save_kick();
+  void unstable(int);
   void update_boundaries();
   double auto_timestep();
 };

@@ -281,3 +281,19 @@ def test_restart_with_slip_walls(tmp_path):
     assert np.abs(dx).max() <= 1e-13
     assert np.abs(full[:, 2] - cont[:, 2]).max() <= 1e-13
     assert np.abs(full[:, 3:] - cont[:, 3:]).max() <= 1e-13 * np.abs(full[:, 3:]).max()
+
+
+def test_instability_is_reported_not_a_crash(tmp_path):
+    """Without the guard (guard 0) a strong body force toward the wall
+    (g = 25) drives d_E to zero and the run blows up within t < 1; fix sph/tvf
+    stops it with a clear message at the first non-finite velocity, before a
+    NaN position reaches LAMMPS' binning (which corrupted the heap before)."""
+    import subprocess
+    from conftest import LMP
+    deck = tmp_path / "in.crowd"
+    deck.write_text(CROWD_DECK)
+    cmd = [LMP, "-in", str(deck), "-log", "none", "-var", "N", "20", "-var", "fby", "-25",
+           "-var", "guard", "0", "-var", "tend", "1.0", "-var", "common", str(COMMON)]
+    res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert res.returncode != 0
+    assert "Fix sph/tvf: atom" in res.stdout and "non-finite velocity or density" in res.stdout
