@@ -16,6 +16,7 @@
 #include "memory.h"
 #include "modify.h"
 #include "pair_sph_tvf.h"
+#include "sph_slip_compat.h"
 #include "update.h"
 
 #include <cmath>
@@ -53,10 +54,9 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     if (iarg + 1 >= narg) error->all(FLERR, "Illegal fix rigid/ellipse command: {} needs a value", key);
     const char *val = arg[iarg + 1];
     auto yesno = [&]() {
-      if (strcmp(val, "yes") == 0) return 1;
-      if (strcmp(val, "no") == 0) return 0;
-      error->all(FLERR, "Fix rigid/ellipse: {} must be yes or no, not {}", key, val);
-      return 0;
+      const int flag = SPHSlipCompat::yes_no(val);
+      if (flag < 0) error->all(FLERR, "Fix rigid/ellipse: {} must be yes or no, not {}", key, val);
+      return flag;
     };
     auto positive = [&]() {
       double x = utils::numeric(FLERR, val, false, lmp);

@@ -22,8 +22,19 @@
 #define SPH_SLIP_NEW_COMM (SPH_SLIP_LAMMPS_VERSION >= 20220324)
 #define SPH_SLIP_NEW_NEIGH (SPH_SLIP_LAMMPS_VERSION >= 20220504)
 
+#include <cstring>
+
 namespace LAMMPS_NS {
 namespace SPHSlipCompat {
+
+  // yes/no keyword value: 1, 0, or -1 for anything else (utils::logical()
+  // does this from the 2022 releases on; the 2021 tree has no such helper)
+  inline int yes_no(const char *val)
+  {
+    if (strcmp(val, "yes") == 0) return 1;
+    if (strcmp(val, "no") == 0) return 0;
+    return -1;
+  }
 
   // plain overloads: a derived style pointer converts to Fix* or Pair*
   inline void forward_comm(Comm *comm, Fix *fix, int size = 0)
