@@ -59,9 +59,9 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       iarg += 4;
     } else if (strcmp(key, "transport") == 0) {
       need(1);
-      if (strcmp(arg[iarg + 1], "yes") == 0) transport = 1;
-      else if (strcmp(arg[iarg + 1], "no") == 0) transport = 0;
-      else error->all(FLERR, "Fix sph/tvf: transport must be yes or no, not {}", arg[iarg + 1]);
+      transport = SPHSlipCompat::yes_no(arg[iarg + 1]);
+      if (transport < 0)
+        error->all(FLERR, "Fix sph/tvf: transport must be yes or no, not {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(key, "dt/auto") == 0) {
       need(1);
@@ -259,15 +259,25 @@ void FixSPHTVF::comm_ghosts()
 
 void FixSPHTVF::final_integrate()
 {
-  save_kick();
-  double **v = atom->v;
-  double *rho = atom->rho;
-  int *mask = atom->mask;
+  // store this step's accelerations (next first half kick, restart) and
+  // apply the second half kick in one pass
+  double **v = atom->v, **f = atom->f, **fb = pair->bgforce;
+  double *rho = atom->rho, *drho = atom->drho, *mass = atom->mass;
+  int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
+  const double ftm2v = force->ftm2v;
   const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double *k = kick[i];
+    const double rm = ftm2v / mass[type[i]];
+    double *k = kick[i];
+    k[0] = f[i][0] * rm;
+    k[1] = f[i][1] * rm;
+    k[2] = f[i][2] * rm;
+    k[3] = drho[i];
+    k[4] = fb[i][0] * rm;
+    k[5] = fb[i][1] * rm;
+    k[6] = fb[i][2] * rm;
     v[i][0] += dtf * (k[0] + gx);
     v[i][1] += dtf * (k[1] + gy);
     v[i][2] += dtf * (k[2] + gz);
