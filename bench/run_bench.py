@@ -13,13 +13,16 @@ import csv
 import datetime
 import os
 import pathlib
-import platform
 import re
 import subprocess
+import sys
 import tempfile
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
+sys.path.insert(0, str(ROOT / "python"))
+from sph_slip.machine import cpu_model  # noqa: E402
+
 LMP = os.environ.get("SPH_SLIP_LMP", str(ROOT / "build" / "lammps-build" / "lmp"))
 
 CASES = {
@@ -27,16 +30,6 @@ CASES = {
     "fluid": ("scene_periodic.lmp", {"sph_slip": "in.fluid_sph_slip", "lammps": "in.fluid_lammps"}),
     "channel": ("scene_channel.lmp", {"sph_slip": "in.channel_sph_slip", "lammps": "in.channel_lammps"}),
 }
-
-
-def cpu_name():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
 
 
 def run(deck, scene, ranks, steps):
@@ -63,7 +56,7 @@ def main():
     args = ap.parse_args()
     outdir = HERE / "results"
     outdir.mkdir(exist_ok=True)
-    print(f"machine: {cpu_name()}, {os.cpu_count()} cores; {datetime.date.today()}")
+    print(f"machine: {cpu_model()}, {os.cpu_count()} cores; {datetime.date.today()}")
     for case in args.cases:
         scene, decks = CASES[case]
         rows = []

@@ -28,7 +28,6 @@ import argparse
 import math
 import os
 import pathlib
-import platform
 import shutil
 import subprocess
 import tempfile
@@ -41,21 +40,12 @@ import sys  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "python"))
 from sph_slip.analytic import poiseuille_slip, slip_length_from_profile  # noqa: E402
+from sph_slip.machine import cpu_model  # noqa: E402
 
 DECK = ROOT / "examples" / "poiseuille_slip" / "in.poiseuille_slip"
 COMMON = ROOT / "examples" / "common" / "channel.lmp"
 D, NU = 1.0, 1.0
 FB = 2 * NU / D ** 2
-
-
-def cpu_model():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def transient_residual(Llo, Lup, t, M=800):
