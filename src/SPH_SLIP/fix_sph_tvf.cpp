@@ -257,6 +257,21 @@ void FixSPHTVF::comm_ghosts()
    second half kick with the new accelerations
 ------------------------------------------------------------------------- */
 
+// accelerations of atom i after the force: f/m, drho/dt, background
+static inline const double *store_kick(double **kick, int i, double **f, double **fb,
+                                       const double *drho, double rm)
+{
+  double *k = kick[i];
+  k[0] = f[i][0] * rm;
+  k[1] = f[i][1] * rm;
+  k[2] = f[i][2] * rm;
+  k[3] = drho[i];
+  k[4] = fb[i][0] * rm;
+  k[5] = fb[i][1] * rm;
+  k[6] = fb[i][2] * rm;
+  return k;
+}
+
 void FixSPHTVF::final_integrate()
 {
   // store this step's accelerations (next first half kick, restart) and
@@ -269,15 +284,7 @@ void FixSPHTVF::final_integrate()
   const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double rm = ftm2v / mass[type[i]];
-    double *k = kick[i];
-    k[0] = f[i][0] * rm;
-    k[1] = f[i][1] * rm;
-    k[2] = f[i][2] * rm;
-    k[3] = drho[i];
-    k[4] = fb[i][0] * rm;
-    k[5] = fb[i][1] * rm;
-    k[6] = fb[i][2] * rm;
+    const double *k = store_kick(kick, i, f, fb, drho, ftm2v / mass[type[i]]);
     v[i][0] += dtf * (k[0] + gx);
     v[i][1] += dtf * (k[1] + gy);
     v[i][2] += dtf * (k[2] + gz);
@@ -310,15 +317,7 @@ void FixSPHTVF::save_kick()
   const double ftm2v = force->ftm2v;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double rm = ftm2v / mass[type[i]];
-    double *k = kick[i];
-    k[0] = f[i][0] * rm;
-    k[1] = f[i][1] * rm;
-    k[2] = f[i][2] * rm;
-    k[3] = drho[i];
-    k[4] = fb[i][0] * rm;
-    k[5] = fb[i][1] * rm;
-    k[6] = fb[i][2] * rm;
+    store_kick(kick, i, f, fb, drho, ftm2v / mass[type[i]]);
   }
 }
 
