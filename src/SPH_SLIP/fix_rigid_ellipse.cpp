@@ -29,13 +29,15 @@ static constexpr int NBODY = 7;    // r'(2), G'(2), n'(2), depth
 
 /* ----------------------------------------------------------------------
    fix ID group rigid/ellipse a b xc yc theta_deg [rho_s v] [bodyforce yes|no]
-       [repulsion yes|no] [cm v] [eps v] [dr v] [umax v] [vx v] [vy v] [omega v]
+       [repulsion yes|no] [wall/sph yes|no] [cm v] [eps v] [dr v] [umax v]
+       [vx v] [vy v] [omega v] [torque/correct yes|no]
 ------------------------------------------------------------------------- */
 
 FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rho_s(-1.0), bodyforce(1), cm_given(-1.0), eps(1e-4), drep(-1.0),
-    umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), dtv(0.0), dtf(0.0),
-    body_set(0), restored(0), torque_correction(1), tcorr(0.0), perimeter(0.0), body(nullptr), hub(nullptr),
+    umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), wallsph_on(1),
+    wallsph_active(0), dtv(0.0), dtf(0.0),
+    body_set(0), restored(0), torque_correction(1), tcorr(0.0), perimeter(0.0), pair(nullptr), body(nullptr), hub(nullptr),
     slipfix(nullptr)
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
@@ -66,6 +68,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     if (strcmp(key, "rho_s") == 0) rho_s = positive();
     else if (strcmp(key, "bodyforce") == 0) bodyforce = yesno();
     else if (strcmp(key, "repulsion") == 0) repulsion_on = yesno();
+    else if (strcmp(key, "wall/sph") == 0) wallsph_on = yesno();
     else if (strcmp(key, "cm") == 0) cm_given = positive();
     else if (strcmp(key, "eps") == 0) eps = positive();
     else if (strcmp(key, "dr") == 0) drep = positive();
@@ -87,7 +90,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   vector_flag = 1;
-  size_vector = 12;
+  size_vector = 13;
   global_freq = 1;
   extvector = 0;
   maxexchange = NBODY;
@@ -116,12 +119,12 @@ void FixRigidEllipse::init()
   for (int i = 0; i < modify->nfix; i++)
     if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) hub = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
   if (!hub) error->all(FLERR, "Fix rigid/ellipse requires fix sph/tvf");
-  auto pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
+  pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix rigid/ellipse requires pair_style sph/tvf");
 
   // the body's surface needs its own fix sph/slip ... surface ID
   walls.clear();
-  int has_slip = 0;
+  int has_slip = 0, wallbits = 0;
   for (int i = 0; i < modify->nfix; i++) {
     Fix *f = modify->fix[i];
     if (strcmp(f->style, "sph/slip") == 0) {
@@ -134,7 +137,10 @@ void FixRigidEllipse::init()
                      s->id);
       }
       Wall w;
-      if (s->plane(w.point, w.normal)) walls.push_back(w);
+      if (s->plane(w.point, w.normal)) {
+        walls.push_back(w);
+        wallbits |= s->groupbit;
+      }
     }
     if (f != this && strcmp(f->style, "rigid/ellipse") == 0) {
       int overlap = 0, any, *mask = atom->mask;
@@ -146,6 +152,8 @@ void FixRigidEllipse::init()
   }
   if (!has_slip)
     error->all(FLERR, "Fix rigid/ellipse {} needs a fix sph/slip on its group with 'surface {}'", id, id);
+
+  if (wallsph_on && wallbits) pair->add_contact(groupbit, wallbits);
 
   if (rho_s < 0.0) rho_s = pair->eos.rho0;    // neutrally buoyant
   mass = rho_s * M_PI * a * b;
@@ -374,16 +382,17 @@ void FixRigidEllipse::post_force(int /*vflag*/)
   double **x = atom->x, **f = atom->f;
   int *mask = atom->mask;
   imageint *image = atom->image;
-  double loc[3] = {0.0, 0.0, 0.0}, tot[3];
+  double loc[4] = {0.0, 0.0, 0.0, (double) pair->contacts(igroup)}, tot[4];
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     double u[3];
     domain->unmap(x[i], image[i], u);
     loc[0] += f[i][0];
     loc[1] += f[i][1];
-    loc[2] += (u[0] - xc[0]) * f[i][1] - (u[1] - xc[1]) * f[i][0];
+    loc[2] += (u[0] - xc[0]) * f[i][1] - (u[1] - xc[1]) * f[i][0] + pair->lever_torque(i);
   }
-  MPI_Allreduce(loc, tot, 3, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(loc, tot, 4, MPI_DOUBLE, MPI_SUM, world);
+  wallsph_active = tot[3] > 0.0;
   const double ftm2v = force->ftm2v;
   fsum[0] = tot[0] * ftm2v;
   fsum[1] = tot[1] * ftm2v;
@@ -457,14 +466,24 @@ void FixRigidEllipse::wall_repulsion()
 }
 
 /* ----------------------------------------------------------------------
-   global vector: X Y theta U V Omega Fx Fy T gap1 gap2 repulsion
+   global vector: X Y theta U V Omega Fx Fy T gap1 gap2 repulsion wall/sph
 ------------------------------------------------------------------------- */
 
 double FixRigidEllipse::compute_vector(int n)
 {
-  const double out[12] = {xc[0],   xc[1],          theta,          vc[0],
-                          vc[1],   omega,          fsum[0] + fwall[0], fsum[1] + fwall[1],
-                          tsum + twall, gap[0], gap[1], (double) repulsion_active};
+  const double out[13] = {xc[0],
+                          xc[1],
+                          theta,
+                          vc[0],
+                          vc[1],
+                          omega,
+                          fsum[0] + fwall[0],
+                          fsum[1] + fwall[1],
+                          tsum + twall,
+                          gap[0],
+                          gap[1],
+                          (double) repulsion_active,
+                          (double) wallsph_active};
   return out[n];
 }
 

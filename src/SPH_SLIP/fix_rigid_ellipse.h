@@ -27,6 +27,7 @@ namespace LAMMPS_NS {
 
 class FixSPHTVF;
 class FixSPHSlip;
+class PairSPHTVF;
 
 class FixRigidEllipse : public Fix, public SPHSurface {
  public:
@@ -65,12 +66,14 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   int bodyforce;
   double cm_given, eps, drep, umax_given, cm;
   int repulsion_on, repulsion_active;
+  int wallsph_on, wallsph_active;    // body-wall SPH contact (METHOD 4.1)
   double gap[2];            // gap to the first two walls
   double dtv, dtf;
   int body_set;             // body-frame arrays are filled
   int restored;             // state read from a restart file: keep acc/alpha at setup
   int torque_correction;    // remove the Laplacian-form torque eta * circulation
   double tcorr, perimeter;
+  PairSPHTVF *pair;
   double **body;            // per atom: body-frame r' (2), nearest point G' (2), normal n' (2), depth
 
   FixSPHTVF *hub;

@@ -32,6 +32,8 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   comm_reverse = 3;
   pb = -1.0;
   cut_global = 0.0;
+  contact_body = contact_wall = 0;
+  for (auto &n : ncontact) n = 0;
   kernel_type = SPHKernel::QUINTIC;
 }
 
@@ -170,6 +172,7 @@ void PairSPHTVF::init_style()
   if (nfound > 1) error->all(FLERR, "Pair style sph/tvf allows only one fix sph/tvf");
 
   kernel.set(kernel_type, domain->dimension, cut_global);
+  contact_body = contact_wall = 0;
   SPHSlipCompat::request_pair_half(neighbor, this, instance_me);
 }
 
@@ -183,6 +186,12 @@ double PairSPHTVF::init_one(int i, int j)
   }
   eta[j][i] = eta[i][j];
   return cut_global;
+}
+
+void PairSPHTVF::add_contact(int bodybits, int wallbits)
+{
+  contact_body |= bodybits;
+  contact_wall |= wallbits;
 }
 
 double PairSPHTVF::max_viscosity() const
@@ -203,6 +212,7 @@ void PairSPHTVF::compute(int eflag, int vflag)
   const int nall = nlocal + atom->nghost;
   if (atom->nmax > nmax) grow(atom->nmax);
   const int newton = force->newton_pair;
+  for (auto &n : ncontact) n = 0;
   const int dim = domain->dimension;
 
   if (dim == 2) gather<2>(nall);
@@ -263,7 +273,9 @@ template <int DIM> void PairSPHTVF::gather(int nall)
   for (bigint m = 0; m < (bigint) nall * L::ASIZE; m++) acc[m] = 0.0;
 }
 
-// add the accumulators to f and drho, and set the background force
+// add the accumulators to f and drho, and set the background force.
+// A boundary atom has no continuity equation; in 2D its DRHO slot carries
+// the lever torque, stored in the unused z of bgforce (reverse-communicated).
 template <int DIM> void PairSPHTVF::scatter(int n)
 {
   using L = Layout<DIM>;
@@ -271,12 +283,13 @@ template <int DIM> void PairSPHTVF::scatter(int n)
   double *drho = atom->drho;
   for (int i = 0; i < n; i++) {
     const double *a = acc + (bigint) i * L::ASIZE;
+    const int fluid = adata[(bigint) i * L::SIZE + L::VOL] > 0.0;
     for (int k = 0; k < DIM; k++) {
       f[i][k] += a[L::F + k];
       bgforce[i][k] = a[L::FB + k];
     }
-    if (DIM == 2) bgforce[i][2] = 0.0;
-    drho[i] += a[L::DRHO];
+    if (DIM == 2) bgforce[i][2] = fluid ? 0.0 : a[L::DRHO];
+    if (fluid || DIM == 3) drho[i] += a[L::DRHO];
   }
 }
 
@@ -289,7 +302,8 @@ template <int DIM> void PairSPHTVF::scatter(int n)
 template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
 {
   using L = Layout<DIM>;
-  int *type = atom->type;
+  int *type = atom->type, *mask = atom->mask;
+  const int contact = contact_body && contact_wall;
   const double cutsq_g = cut_global * cut_global;
   const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
   const double pbg = pb;
@@ -314,8 +328,46 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double *aj = adata + (bigint) j * L::SIZE;
-      if (!fluid_i && aj[L::VOL] < 0.0) continue;    // boundary-boundary: no interaction
       double d[DIM], rsq = 0.0;
+      if (!fluid_i && aj[L::VOL] < 0.0) {    // boundary-boundary: only body-wall contact
+        if (!contact || !((mask[i] & contact_body && mask[j] & contact_wall) ||
+                          (mask[i] & contact_wall && mask[j] & contact_body)))
+          continue;
+        for (int k = 0; k < DIM; k++) {
+          d[k] = ai[L::X + k] - aj[L::X + k];
+          rsq += d[k] * d[k];
+        }
+        if (rsq >= cutsq_g) continue;
+        // as if both were fluid: their (extrapolated) pressures and their
+        // actual velocities; no continuity or transport terms (their density
+        // is the boundary fixes' business)
+        const double r = sqrt(rsq);
+        const double g = dnorm * K::deriv(r * hinv) / r;
+        const double rho_j = aj[L::RHO], vol_j = fabs(aj[L::VOL]);
+        const double s = (volsq_i + vol_j * vol_j) * g;
+        const double pij = (rho_j * p_i + rho_i * aj[L::P]) / (rho_i + rho_j);
+        const double eta_ij = etai[type[j]];
+        double F[DIM];
+        for (int k = 0; k < DIM; k++) {
+          F[k] = s * (-pij * d[k] + eta_ij * (ai[L::VCONT + k] - aj[L::VCONT + k]));
+          fi[k] += F[k];
+        }
+        const double tq = DIM == 2 ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
+        dri += tq;
+        if (NEWTON || j < nlocal) {
+          double *accj = acc + (bigint) j * L::ASIZE;
+          for (int k = 0; k < DIM; k++) accj[L::F + k] -= F[k];
+          accj[L::DRHO] += tq;
+        }
+        if (evflag)
+          ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
+                       d[1], DIM == 3 ? d[DIM - 1] : 0.0);
+        const int bodybits = (mask[i] & contact_body) ? (mask[i] & contact_body) : (mask[j] & contact_body);
+        int ig = 0;
+        while (!((bodybits >> ig) & 1)) ig++;
+        ncontact[ig]++;
+        continue;
+      }
       for (int k = 0; k < DIM; k++) {
         d[k] = ai[L::X + k] - aj[L::X + k];
         rsq += d[k] * d[k];
@@ -348,14 +400,16 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
         fi[k] += F[k];
         bi[k] += sb * d[k];
       }
-      dri += vol_j * (rho_i * vce + dd);
+      // a boundary atom's DRHO slot holds its lever torque (see scatter)
+      const double tq = DIM == 2 ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
+      dri += fluid_i ? vol_j * (rho_i * vce + dd) : tq;
       if (NEWTON || j < nlocal) {
         double *accj = acc + (bigint) j * L::ASIZE;
         for (int k = 0; k < DIM; k++) {
           accj[L::F + k] -= F[k];
           accj[L::FB + k] -= sb * d[k];
         }
-        accj[L::DRHO] += vol_i * (rho_j * vce - dd);
+        accj[L::DRHO] += aj[L::VOL] > 0.0 ? vol_i * (rho_j * vce - dd) : tq;
       }
       if (evflag)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],

@@ -54,7 +54,23 @@ class PairSPHTVF : public Pair {
   double delta;       // density diffusion coefficient (delta-SPH), 0 = off
   double cut_global;
   double max_viscosity() const;
+
+  // body-wall contact (METHOD 4.1): boundary pairs with one atom in
+  // contact_body and the other in contact_wall interact as if both were
+  // fluid (pressure and viscous terms). The fixes that own the groups set
+  // the masks in their init(); init_style() clears them.
+  void add_contact(int bodybits, int wallbits);
+  // contact pairs of the body group igroup this rank evaluated in the last compute
+  bigint contacts(int igroup) const { return ncontact[igroup]; }
   double **bgforce;    // background-pressure force per atom (local+ghost)
+
+  // 2D, boundary atom i: the torque of its pair forces taken at the pair
+  // midpoints minus the torque they exert at x_i (sum of -(x_i - x_j) x F_ij / 2).
+  // The viscous pair force is not central, so where it acts matters; taken
+  // at the midpoint, as the traction across the surface between the atoms,
+  // a free cylinder in shear turns at gamma/2 within 0.4% at R/dx = 5
+  // (taken at x_i: 9% slow).
+  double lever_torque(int i) const { return bgforce[i][2]; }
 
  protected:
   int kernel_type;
@@ -63,6 +79,8 @@ class PairSPHTVF : public Pair {
   double *rhosum;
   int comm_mode;
   FixSPHTVF *fix_tvf;
+  int contact_body, contact_wall;
+  bigint ncontact[32];    // per group index (LAMMPS has at most 32 groups)
 
   // per-atom values the pair loop reads, gathered once per step into one
   // contiguous record per atom (Layout<DIM>), and per-atom accumulators of

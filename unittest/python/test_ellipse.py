@@ -69,3 +69,24 @@ def test_restart_continues_body_state(tmp_path):
     assert np.abs(full - half).max() > 1e-3  # the body moved in the second half
     scale = np.array([2.0, 0.7, 1.0, 1.0, 1.0, 1.0])  # box, half width, rad, U0, U0, U0/a
     assert np.all(np.abs(full - cont) <= 1e-12 * scale), (full - cont)
+
+
+def test_free_cylinder_turns_at_half_the_shear_rate(tmp_path):
+    """A free circular cylinder (R = 0.5, R/dx = 5) at the centre of plane
+    Couette flow (gamma = 0.2, particle Reynolds number gamma R^2/nu = 0.05),
+    walls at 10 R, periodic length 20 R, the fluid started on the linear
+    profile: Omega = -gamma/2 within 3% (issue spec; Stokes value for an
+    unbounded shear, the confinement by walls and images is under 1%
+    at these distances), and it stays on the centreline and in place."""
+    out = run_lmp(DECKS / "in.cylinder_couette", tmp_path,
+                  {"common": COMMON, "beta": 10, "Lfac": 20, "U": 1.0, "tend": 2.0})
+    gamma = float(out.split("shear rate")[-1].split()[0])
+    assert abs(gamma - 0.2) < 1e-12
+    d = _traj(tmp_path / "traj.dat")
+    t, X, Y, W = d[:, 0], d[:, 1], d[:, 2], d[:, 3]
+    assert np.all(np.isfinite(d))
+    late = t >= 1.0
+    ratio = W[late].mean() / (-gamma / 2)
+    assert abs(ratio - 1) < 0.03, ratio
+    assert np.abs(Y).max() < 1e-6 * 5.0
+    assert np.abs(X - X[0]).max() < 1e-6 * 5.0
