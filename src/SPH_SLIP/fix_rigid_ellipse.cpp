@@ -30,7 +30,7 @@ static constexpr int NBODY = 7;    // r'(2), G'(2), n'(2), depth
 /* ----------------------------------------------------------------------
    fix ID group rigid/ellipse a b xc yc theta_deg [rho_s v] [bodyforce yes|no]
        [repulsion yes|no] [wall/sph yes|no] [cm v] [eps v] [dr v] [umax v]
-       [vx v] [vy v] [omega v] [torque/correct yes|no]
+       [vx v] [vy v] [omega v] [force fx fy] [torque/correct yes|no]
 ------------------------------------------------------------------------- */
 
 FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
@@ -50,6 +50,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
   if (a <= 0.0 || b <= 0.0) error->all(FLERR, "Fix rigid/ellipse: semi-axes {} {} must be > 0", arg[3], arg[4]);
 
   vc[0] = vc[1] = omega = 0.0;
+  fext[0] = fext[1] = 0.0;
   int iarg = 8;
   while (iarg < narg) {
     const char *key = arg[iarg];
@@ -77,6 +78,13 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     else if (strcmp(key, "omega") == 0) omega = utils::numeric(FLERR, val, false, lmp);
     else if (strcmp(key, "vx") == 0) vc[0] = utils::numeric(FLERR, val, false, lmp);
     else if (strcmp(key, "vy") == 0) vc[1] = utils::numeric(FLERR, val, false, lmp);
+    else if (strcmp(key, "force") == 0) {
+      if (iarg + 2 >= narg) error->all(FLERR, "Illegal fix rigid/ellipse command: force needs fx fy");
+      fext[0] = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      fext[1] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      iarg += 3;
+      continue;
+    }
     else error->all(FLERR, "Illegal fix rigid/ellipse command: unknown keyword {}", key);
     iarg += 2;
   }
@@ -411,8 +419,8 @@ void FixRigidEllipse::post_force(int /*vflag*/)
   }
   wall_repulsion();
   const double *g = hub->gravity;
-  acc[0] = (fsum[0] + fwall[0]) / mass + (bodyforce ? g[0] : 0.0);
-  acc[1] = (fsum[1] + fwall[1]) / mass + (bodyforce ? g[1] : 0.0);
+  acc[0] = (fsum[0] + fwall[0] + fext[0]) / mass + (bodyforce ? g[0] : 0.0);
+  acc[1] = (fsum[1] + fwall[1] + fext[1]) / mass + (bodyforce ? g[1] : 0.0);
   alpha = (tsum + twall) / inertia;
 }
 

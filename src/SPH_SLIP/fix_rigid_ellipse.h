@@ -62,6 +62,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   double vc[2], omega;      // velocity and angular velocity
   double fsum[2], tsum;     // fluid force and torque, last step
   double fwall[2], twall;   // wall repulsion force and torque, last step
+  double fext[2];           // constant external force (keyword force)
   double acc[2], alpha;     // accelerations, last step (for a_G)
   int bodyforce;
   double cm_given, eps, drep, umax_given, cm;

@@ -90,3 +90,73 @@ def test_free_cylinder_turns_at_half_the_shear_rate(tmp_path):
     assert abs(ratio - 1) < 0.03, ratio
     assert np.abs(Y).max() < 1e-6 * 5.0
     assert np.abs(X - X[0]).max() < 1e-6 * 5.0
+
+
+def test_wall_interaction_keeps_the_ellipse_off_the_wall(tmp_path):
+    """beta = 1.1 (the gap is 0.22 = 4.4 dx at theta0 = 30 deg), free slip on the
+    upper wall, the ellipse pressed onto the lower no-slip wall by an external
+    force of 40 (about 100 times its weight M g at g = 1): with the wall
+    interaction (SPH contact and repulsion) the gap stays positive and both
+    flags show in the output; without it the ellipse overlaps the wall."""
+    vars_ = {"common": COMMON, "beta": 1.1, "Lup": 100, "Y0": 0.0, "theta0": 30.0,
+             "tend": 1.2, "traj": "traj.dat"}
+    runs = {}
+    for mode, opts in (("on", "force 0 -40"), ("off", "force 0 -40 repulsion no wall/sph no")):
+        wd = tmp_path / mode
+        wd.mkdir()
+        try:
+            run_lmp(FLAGSHIP, wd, dict(vars_, body_opts=opts))
+        except RuntimeError as err:
+            # without the interaction the overlapping body pushes fluid
+            # through the wall: LAMMPS stops with its lost-atoms error
+            assert mode == "off" and "Lost atoms" in str(err), err
+        runs[mode] = _traj(wd / "traj.dat")
+    on, off = runs["on"], runs["off"]
+    dx = 0.25 / 5
+    assert np.all(np.isfinite(on))
+    assert on[:, 7].min() > 0.0, on[:, 7].min()       # gap to the lower wall
+    assert on[:, 9].max() == 1 and on[:, 10].max() == 1  # repulsion, wall SPH flags
+    assert on[:, 7].min() < dx                          # it did get within the repulsion range
+    assert off[:, 7].min() < 0.0, off[:, 7].min()     # overlap without the interaction
+    assert off[:, 9].max() == 0 and off[:, 10].max() == 0
+
+
+def _jeffery_omega(theta, gamma, a, b):
+    """Angular velocity of an ellipse in simple shear u = gamma y (Jeffery 1922, 2D)."""
+    return -gamma * (a * a * np.sin(theta) ** 2 + b * b * np.cos(theta) ** 2) / (a * a + b * b)
+
+
+def test_ellipse_in_shear_follows_jeffery(tmp_path):
+    """A free 2:1 ellipse (a = 0.5, b/dx = 5) at the centre of plane Couette
+    flow (walls at 6 a, periodic length 20 a, gamma = 0.36: particle
+    Reynolds number gamma a^2/nu = 0.09), started at four angles. In Stokes
+    flow Omega depends on theta alone; once the start-up has decayed (t in
+    [1, 2]) the measured Omega(theta(t)) is within 5% of Jeffery's, so a
+    period (the integral of dtheta/Omega) is within 5% too, and its extremes
+    (theta = 0 and 90 deg) within the issue's 10%. Measured: 4% slow near
+    theta = 0 (with walls at 4 a: 10%; the flow-aligned ellipse feels the
+    confinement most), under 2% elsewhere."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    a, b, gamma, beta = 0.5, 0.25, 0.36, 6.0
+    d = beta * a
+
+    def one(theta0):
+        wd = tmp_path / f"t{int(theta0)}"
+        wd.mkdir()
+        run_lmp(DECKS / "in.cylinder_couette", wd,
+                {"common": COMMON, "alpha": 2.0, "beta": beta, "Lfac": 20, "U": gamma * d,
+                 "theta0": theta0, "tend": 2.0})
+        return _traj(wd / "traj.dat")
+
+    angles = (0.0, 45.0, 90.0, 135.0)
+    with ThreadPoolExecutor(2) as pool:
+        trajs = list(pool.map(one, angles))
+    for theta0, tr in zip(angles, trajs):
+        t, W = tr[:, 0], tr[:, 3]
+        theta = np.radians(theta0) + np.concatenate(
+            [[0.0], np.cumsum(0.5 * (W[1:] + W[:-1]) * np.diff(t))])
+        late = t >= 1.0
+        ref = _jeffery_omega(theta[late], gamma, a, b)
+        err = np.abs(W[late] / ref - 1).max()
+        assert err < 0.05, (theta0, err)
