@@ -2,7 +2,7 @@
 """Side-by-side speed benchmark: SPH_SLIP against LAMMPS' SPH package on the
 same scene, in one invocation, on 1 and 2 MPI ranks.
 
-    /usr/bin/python3 bench/run_bench.py [--steps 1000] [--ranks 1 2] [--cases fluid]
+    /usr/bin/python3 bench/run_bench.py [--steps 1000] [--ranks 1 2] [--cases fluid channel ellipse]
 
 Prints ns per atom per step (wall time of the timed run / (steps x atoms),
 the fastest of --repeat interleaved runs),
@@ -29,6 +29,9 @@ CASES = {
     # case: (scene include, {code: deck})
     "fluid": ("scene_periodic.lmp", {"sph_slip": "in.fluid_sph_slip", "lammps": "in.fluid_lammps"}),
     "channel": ("scene_channel.lmp", {"sph_slip": "in.channel_sph_slip", "lammps": "in.channel_lammps"}),
+    # the flagship scene at the paper's resolution (beta 1.4, b/dx 20): the
+    # channel above plus the ellipse; LAMMPS' SPH package has no rigid body
+    "ellipse": ("../examples/common/ellipse_channel.lmp", {"sph_slip": "in.ellipse_sph_slip"}),
 }
 
 
@@ -43,7 +46,9 @@ def run(deck, scene, ranks, steps):
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out)
     t, _, n, natoms = loops[-1]
     pair = re.findall(r"^Pair\s*\|[^|]*\|\s*([0-9.eE+-]+)", out, re.M)
-    return float(t), int(n), int(natoms), float(pair[-1]) if pair else float("nan")
+    modify = re.findall(r"^Modify\s*\|[^|]*\|\s*([0-9.eE+-]+)", out, re.M)
+    return (float(t), int(n), int(natoms), float(pair[-1]) if pair else float("nan"),
+            float(modify[-1]) if modify else float("nan"))
 
 
 def main():
@@ -57,6 +62,7 @@ def main():
     outdir = HERE / "results"
     outdir.mkdir(exist_ok=True)
     print(f"machine: {cpu_model()}, {os.cpu_count()} cores; {datetime.date.today()}")
+    all_rows = []
     for case in args.cases:
         scene, decks = CASES[case]
         rows = []
@@ -68,12 +74,15 @@ def main():
                     if code not in best or res[0] < best[code][0]:
                         best[code] = res
             for code in decks:
-                t, n, natoms, tpair = best[code]
+                t, n, natoms, tpair, tmod = best[code]
                 ns = t / (n * natoms) * 1e9
                 rows.append(dict(case=case, code=code, ranks=ranks, steps=n, atoms=natoms,
-                                 seconds=t, ns_per_atom_step=ns, pair_fraction=tpair / t))
+                                 seconds=t, ns_per_atom_step=ns, pair_fraction=tpair / t,
+                                 modify_fraction=tmod / t))
                 print(f"{case:8s} {code:9s} {ranks} rank(s): {ns:8.1f} ns/atom/step "
-                      f"({natoms} atoms, {n} steps, {t:.2f} s, pair {100 * tpair / t:.0f}%)")
+                      f"({natoms} atoms, {n} steps, {t:.2f} s, pair {100 * tpair / t:.0f}%, "
+                      f"fixes {100 * tmod / t:.0f}%)")
+                all_rows.append(rows[-1])
         by = {(r["code"], r["ranks"]): r["ns_per_atom_step"] for r in rows}
         for ranks in args.ranks:
             if ("sph_slip", ranks) in by and ("lammps", ranks) in by:
@@ -86,6 +95,15 @@ def main():
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(rows)
+
+
+    # what the ellipse (fix rigid/ellipse + its fix sph/slip) adds to the walled channel
+    by_all = {(r["case"], r["code"], r["ranks"]): r["ns_per_atom_step"] for r in all_rows}
+    for ranks in args.ranks:
+        e, c = by_all.get(("ellipse", "sph_slip", ranks)), by_all.get(("channel", "sph_slip", ranks))
+        if e and c:
+            print(f"ellipse  adds {100 * (e / c - 1):+.1f}% per atom and step to the walled channel "
+                  f"on {ranks} rank(s)")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Command line: python3 -m sph_slip {run,sweep,list,classify,table} ..."""
+"""Command line: python3 -m sph_slip {run,sweep,list,classify,table,plot,analyze} ..."""
 import argparse
 import json
 import pathlib
@@ -35,6 +35,9 @@ def main(argv=None):
                    help="deck variable, e.g. -p beta=1.4 -p Lup=0.5 (repeatable)")
     r.add_argument("-o", "--outdir", default=".", help="case directory (default: .)")
     r.add_argument("--mpi", action="store_true", help="use the mpi4py world communicator")
+    r.add_argument("--steady", nargs=2, type=float, metavar=("WINDOW", "TOL"),
+                   help="stop at steady state: the body statistics over the last two windows "
+                        "of WINDOW time units agree within TOL (tend stays the time limit)")
 
     s = sub.add_parser("sweep", help="run or resume a sweep described by a TOML config")
     s.add_argument("config")
@@ -55,10 +58,39 @@ def main(argv=None):
     t = sub.add_parser("table", help="one line per finished case of a sweep directory")
     t.add_argument("outdir")
 
+    pl = sub.add_parser("plot", help="write a PNG figure of a dump, runs or a sweep")
+    pl.add_argument("kind", choices=("profile", "pressure", "surface", "trajectory", "phase",
+                                     "equilibrium"))
+    pl.add_argument("inputs", nargs="+", help="profile/pressure/surface: a dump; trajectory: "
+                    "traj.dat files or case directories; phase/equilibrium: a sweep directory")
+    pl.add_argument("-o", "--out", required=True, help="PNG file to write")
+    pl.add_argument("--scene", help="scene.json (default: next to the dump)")
+    pl.add_argument("--frame", type=int, default=-1, help="dump frame (default: the last)")
+    pl.add_argument("--nbins", type=int, help="profile: y-bins (default 2d/dx)")
+    pl.add_argument("--exclude", type=float, help="profile: leave out |x - X_ellipse| < W")
+    pl.add_argument("--nx", type=int, default=200, help="pressure: grid cells along x")
+    pl.add_argument("--ny", type=int, help="pressure: grid cells along y (default: square)")
+    pl.add_argument("--ngamma", type=int, default=180, help="surface: number of angles")
+    pl.add_argument("--label", default="Lup", help="trajectory: parameter naming each run")
+    pl.add_argument("--x", default="Lup", help="phase/equilibrium: parameter on the x axis")
+    pl.add_argument("--y", default="beta", help="phase: parameter on the y axis")
+    pl.add_argument("--series", help="equilibrium: one line per value of this parameter "
+                    "(default: --y)")
+
+    an = sub.add_parser("analyze", help="profile L2 error and surface pressure extremes of a "
+                        "dump (prints JSON)")
+    an.add_argument("dump")
+    an.add_argument("--scene", help="scene.json (default: next to the dump)")
+    an.add_argument("--frame", type=int, default=-1, help="dump frame (default: the last)")
+    an.add_argument("--nbins", type=int)
+    an.add_argument("--exclude", type=float, help="leave out |x - X_ellipse| < W in the profile")
+    an.add_argument("--ngamma", type=int, default=180)
+
     a = ap.parse_args(argv)
     if a.cmd == "run":
         from .runner import run_case
-        res = run_case(_params(a.param), a.outdir, use_mpi=a.mpi)
+        steady = dict(window=a.steady[0], tol=a.steady[1]) if a.steady else None
+        res = run_case(_params(a.param), a.outdir, use_mpi=a.mpi, steady=steady)
         if res.get("classification"):
             print(json.dumps({k: res[k] for k in ("case", "status", "stop", "wall_time")}
                              | {"motion": res["classification"]["motion"]}))
@@ -94,6 +126,34 @@ def main(argv=None):
             vals = [str(p.get(k, "-")) for k in keys]
             print(" ".join(vals), c["motion"], c["period"], f"{c['y_eq']:.4f}",
                   f"{res['wall_time']:.1f}")
+        return 0
+    if a.cmd == "plot":
+        from . import plots
+        k, inp = a.kind, a.inputs
+        if k in ("profile", "pressure", "surface", "phase", "equilibrium") and len(inp) != 1:
+            raise SystemExit(f"plot {k} takes one input, got {len(inp)}")
+        if k == "profile":
+            out = plots.profile_figure(inp[0], a.scene, a.out, frame=a.frame, nbins=a.nbins,
+                                       exclude=a.exclude)
+        elif k == "pressure":
+            out = plots.pressure_map_figure(inp[0], a.scene, a.out, frame=a.frame, nx=a.nx,
+                                            ny=a.ny)
+        elif k == "surface":
+            out = plots.surface_pressure_figure(inp[0], a.scene, a.out, frame=a.frame,
+                                                ngamma=a.ngamma)
+        elif k == "trajectory":
+            out = plots.trajectory_figure(inp, a.out, label=a.label)
+        elif k == "phase":
+            out = plots.phase_diagram_figure(inp[0], x=a.x, y=a.y, out=a.out)
+        else:
+            out = plots.equilibrium_figure(inp[0], x=a.x, out=a.out, series=a.series or a.y)
+        print(out)
+        return 0
+    if a.cmd == "analyze":
+        from . import analysis
+        f = analysis.load(a.dump, a.scene)[a.frame]
+        print(json.dumps(analysis.summary(f, nbins=a.nbins, exclude=a.exclude,
+                                          ngamma=a.ngamma), indent=2))
         return 0
     return 2
 

@@ -8,10 +8,17 @@ atomically: a temporary file renamed into place, so a result.json that exists
 is always complete). A failed run writes failed.json instead and is retried
 by the next sweep.
 
-Stop criterion: the run stops at the time limit ``tend`` only (no steady-state
-detection yet); result.json says so in ``stop``.
+Stop criterion: without ``steady`` the run goes to the time limit ``tend``.
+With ``steady=dict(window=W, tol=e)`` the deck runs the first segment of
+``check`` time units (default W/2; tend = check) and the runner continues it
+with ``run N pre no post no`` segments up to ``tend`` (the same trajectory as
+one run: the fixes keep their stored accelerations when LAMMPS skips init); after each segment it compares the statistics of the body over the
+last two windows of length W of traj.dat (see :func:`steady_state`) and stops
+when they agree within ``tol``. result.json records ``stop`` = "steady" or
+"time_limit", the time reached and the criterion.
 """
 import hashlib
+import re
 import json
 import os
 import pathlib
@@ -81,6 +88,51 @@ def is_done(casedir):
     return (pathlib.Path(casedir) / RESULT).is_file()
 
 
+def deck_default(deck, name):
+    """The value of `variable name index value` in a deck (None if absent)."""
+    m = re.search(rf"^variable\s+{re.escape(name)}\s+index\s+(\S+)", pathlib.Path(deck).read_text(), re.M)
+    return m.group(1) if m else None
+
+
+def window_stats(t, y, theta, omega, omega_scale):
+    """Statistics of one window compared by :func:`steady_state`: mean and
+    standard deviation of Y/d, of cos 2theta and sin 2theta (the orientation
+    of a body symmetric under a half turn) and the mean of Omega / omega_scale."""
+    import numpy as np
+    c2, s2 = np.cos(2 * theta), np.sin(2 * theta)
+    return np.array([y.mean(), y.std(), c2.mean(), c2.std(), s2.mean(), s2.std(),
+                     omega.mean() / omega_scale])
+
+
+STAT_NAMES = ("Y_mean", "Y_std", "cos2theta_mean", "cos2theta_std", "sin2theta_mean",
+              "sin2theta_std", "Omega_mean")
+
+
+def steady_state(traj, window, tol, omega_scale=1.0):
+    """(steady, details) from traj.dat: steady when every statistic of
+    :func:`window_stats` differs by less than tol between the windows
+    [t_end - 2W, t_end - W) and [t_end - W, t_end]. Needs 2W of data (and
+    at least 5 samples per window). A tumbling body is steady once W holds
+    whole periods or enough of them that partial periods do not matter: W
+    several periods long. Y/d in units of d; omega_scale e.g. U0/a."""
+    import numpy as np
+    d = np.loadtxt(traj, comments="#", ndmin=2)
+    if d.shape[0] < 10:
+        return False, {}
+    t = d[:, 0]
+    if t[-1] - t[0] < 2 * window:
+        return False, {}
+    w2 = t >= t[-1] - window
+    w1 = (t >= t[-1] - 2 * window) & ~w2
+    if w1.sum() < 5 or w2.sum() < 5:
+        return False, {}
+    cols = lambda m: (t[m], d[m, 2], d[m, 3], d[m, 6])  # noqa: E731
+    s1 = window_stats(*cols(w1), omega_scale)
+    s2 = window_stats(*cols(w2), omega_scale)
+    diff = np.abs(s2 - s1)
+    return bool(np.all(diff < tol)), dict(zip(STAT_NAMES, diff.round(6).tolist()))
+
+
 def _mpi_comm():
     """The MPI world communicator when running under mpirun with >1 rank."""
     try:
@@ -91,11 +143,14 @@ def _mpi_comm():
     return (comm if comm.Get_size() > 1 else None), comm.Get_rank()
 
 
-def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_kw=None):
+def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_kw=None,
+             steady=None):
     """Run one case in `casedir`; returns the result dict (also in result.json).
 
     use_mpi: run on the mpi4py world communicator (call under mpirun; every
-    rank must call this, rank 0 writes the files)."""
+    rank must call this, rank 0 writes the files).
+    steady: None (run to tend) or dict(window=W, tol=e[, check=c]): stop at
+    steady state (module docstring)."""
     from lammps import lammps
     from .classify import classify_traj
 
@@ -113,7 +168,12 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         comm.Barrier()
     args = ["-log", "log.lammps", "-screen", "none", "-nocite",
             "-var", "common", str(common), "-var", "traj", "traj.dat"]
-    for k, v in params.items():
+    run_vars = dict(params)
+    if steady:
+        tlimit = float(params.get("tend", deck_default(deck, "tend") or 0.0))
+        check = float(steady.get("check", 0.5 * float(steady["window"])))
+        run_vars["tend"] = min(check, tlimit)    # the deck's own run is the first segment
+    for k, v in run_vars.items():
         args += ["-var", str(k), fmt(v)]
     base = dict(params=dict(params), case=casedir.name, deck=str(deck),
                 code_version=code_version(), host=platform.node(),
@@ -126,13 +186,18 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         lmp = lammps(cmdargs=args, comm=comm) if comm is not None else lammps(cmdargs=args)
         base["lammps_version"] = lmp.version()
         lmp.file(str(deck))
+        stop, details = "time_limit", {}
+        if steady:
+            stop, details = _run_to_steady(lmp, casedir, tlimit, steady, comm)
         steps = int(lmp.get_thermo("step"))
         sim_time = float(lmp.get_thermo("time"))
         lmp.close()
         lmp = None
         wall = time.time() - t0
-        result = dict(base, status="done", stop="time_limit", steps=steps, time=sim_time,
+        result = dict(base, status="done", stop=stop, steps=steps, time=sim_time,
                       wall_time=wall)
+        if steady:
+            result["steady_criterion"] = dict(steady, last_differences=details)
         if rank == 0:
             result["classification"] = classify_traj(casedir / "traj.dat",
                                                      **(classify_kw or {})).to_dict()
@@ -150,3 +215,26 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
             except Exception:  # noqa: BLE001
                 pass
         os.chdir(cwd)
+
+
+def _run_to_steady(lmp, casedir, tlimit, steady, comm):
+    """Run on in segments until steady_state() holds or the time reaches
+    tlimit; returns (stop, last differences). Rank 0 decides, all ranks run."""
+    window, tol = float(steady["window"]), float(steady["tol"])
+    check = float(steady.get("check", 0.5 * window))
+    dt = float(lmp.extract_global("dt"))
+    scene = json.loads((casedir / "scene.json").read_text()) if (casedir / "scene.json").exists() else {}
+    omega_scale = (scene.get("U0") or 1.0) / (scene.get("a") or 1.0)
+    nseg = max(1, int(round(check / dt)))
+    details = {}
+    while True:
+        ok, details = steady_state(casedir / "traj.dat", window, tol, omega_scale) \
+            if (comm is None or comm.Get_rank() == 0) else (False, {})
+        if comm is not None:
+            ok = comm.bcast(ok, root=0)
+        if ok:
+            return "steady", details
+        n = min(nseg, int(round((tlimit - float(lmp.get_thermo("time"))) / dt)))
+        if n <= 0:
+            return "time_limit", details
+        lmp.command(f"run {n} pre no post no")

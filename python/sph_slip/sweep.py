@@ -5,6 +5,8 @@ Config (TOML, read with the standard library's tomllib)::
     [sweep]
     outdir = "runs"          # relative to the config file's directory
     jobs = 2                 # parallel processes (the command line's --jobs wins)
+    steady = { window = 10.0, tol = 0.01 }   # optional: stop each case at steady
+                             # state (runner.steady_state), tend stays the limit
 
     [defaults]               # shared by every block (scalars or lists)
     res = 5
@@ -112,9 +114,9 @@ def _worker_init():
 
 
 def _run_one(job):
-    params, casedir = job
+    params, casedir, steady = job
     try:
-        res = runner.run_case(params, casedir)
+        res = runner.run_case(params, casedir, steady=steady)
         return casedir, "done", res.get("wall_time")
     except Exception as e:  # noqa: BLE001
         return casedir, f"failed: {e!r}", None
@@ -129,11 +131,14 @@ def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True):
     out = out.resolve()
     jobs = int(jobs or sw.get("jobs", 1))
     cases = select_chunk(expand(cfg), chunk)
+    steady = sw.get("steady")
+    if steady is not None and not {"window", "tol"} <= set(steady):
+        raise ValueError("[sweep] steady needs window and tol")
     todo, skipped = [], []
     for c in cases:
         d = out / runner.case_id(c)
-        (skipped if runner.is_done(d) else todo).append((c, str(d)))
-    report = dict(outdir=str(out), total=len(cases), skipped=[d for _, d in skipped], done=[],
+        (skipped if runner.is_done(d) else todo).append((c, str(d), steady))
+    report = dict(outdir=str(out), total=len(cases), skipped=[d for _, d, _ in skipped], done=[],
                   failed=[])
     if not todo:
         return report

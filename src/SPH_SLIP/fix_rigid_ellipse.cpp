@@ -37,7 +37,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rho_s(-1.0), bodyforce(1), cm_given(-1.0), eps(1e-4), drep(-1.0),
     umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), wallsph_on(1),
     wallsph_active(0), dtv(0.0), dtf(0.0),
-    body_set(0), restored(0), torque_correction(1), tcorr(0.0), perimeter(0.0), pair(nullptr), body(nullptr), hub(nullptr),
+    body_set(0), restored(0), fresh(1), torque_correction(1), tcorr(0.0), perimeter(0.0), pair(nullptr), body(nullptr), hub(nullptr),
     slipfix(nullptr)
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
@@ -123,6 +123,7 @@ int FixRigidEllipse::setmask()
 
 void FixRigidEllipse::init()
 {
+  fresh = 1;
   hub = nullptr;
   for (int i = 0; i < modify->nfix; i++)
     if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) hub = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
@@ -369,8 +370,10 @@ void FixRigidEllipse::setup(int vflag)
   // after a restart keep the stored accelerations of the last step (the
   // setup force differs from it: velocities are at the full step now), as
   // fix sph/tvf does for the fluid, so the run continues as if uninterrupted
-  if (!restored) post_force(vflag);
+  // (also for a 'run N pre no' continuation)
+  if (!restored && fresh) post_force(vflag);
   restored = 0;
+  fresh = 0;
   place_particles();
 }
 

@@ -72,6 +72,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   double dtv, dtf;
   int body_set;             // body-frame arrays are filled
   int restored;             // state read from a restart file: keep acc/alpha at setup
+  int fresh;                // init() ran since the last setup (else 'run pre no': keep them)
   int torque_correction;    // remove the Laplacian-form torque eta * circulation
   double tcorr, perimeter;
   PairSPHTVF *pair;

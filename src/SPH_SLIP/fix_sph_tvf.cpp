@@ -33,7 +33,7 @@ static constexpr int NRESTART = 3 + NKICK;
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), pair(nullptr),
-    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), vaux_valid(0)
+    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), fresh(1), vaux_valid(0)
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
@@ -108,6 +108,7 @@ int FixSPHTVF::setmask()
 
 void FixSPHTVF::init()
 {
+  fresh = 1;
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix sph/tvf requires pair_style sph/tvf");
   if (atom->rmass_flag) error->all(FLERR, "Fix sph/tvf requires per-type masses");
@@ -181,9 +182,12 @@ void FixSPHTVF::setup_pre_force(int /*vflag*/)
 void FixSPHTVF::setup(int /*vflag*/)
 {
   // a restart carries the accelerations of its last step: keep them so that
-  // the continued run is the uninterrupted one
-  if (!restored) save_kick();
+  // the continued run is the uninterrupted one; so does 'run N pre no'
+  // (LAMMPS skips init() then: nothing was changed between the runs), whose
+  // setup force has full-step velocities where the stored one had half-step
+  if (!restored && fresh) save_kick();
   restored = 0;
+  fresh = 0;
 }
 
 /* ----------------------------------------------------------------------

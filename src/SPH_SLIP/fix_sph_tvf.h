@@ -70,6 +70,8 @@ class FixSPHTVF : public Fix {
   double dt_factor;  // > 0: automatic time step at this fraction of the limit
   double dt_limits[3];
   int restored;      // kick[] came from a restart file: keep it at setup
+  int fresh;         // init() ran since the last setup: a 'run ... pre no'
+                     // continuation has no init(), and keeps kick[] too
   int vaux_valid;    // vaux holds a transport velocity (not on a fresh start)
   std::vector<FixSPHSlip *> boundaries;
 

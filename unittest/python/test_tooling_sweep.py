@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from sph_slip import runner, sweep
@@ -138,3 +139,49 @@ def test_failed_case_recorded_and_retried(tmp_path):
     assert "ERROR" in json.loads((bad / "failed.json").read_text())["error"]
     rep2 = sweep.run_sweep(cfg, jobs=1, progress=False)
     assert len(rep2["skipped"]) == 1 and len(rep2["failed"]) == 1 and rep2["done"] == []
+
+
+def test_steady_state_criterion_on_synthetic_series(tmp_path):
+    """runner.steady_state: a periodic series (whole periods in each window)
+    is steady, the same series with a drift of Y/d of 0.05 per window is
+    not, and less than two windows of data is never steady."""
+    t = np.linspace(0, 40, 4001)
+    P = 2.0                                   # period: 5 periods per window of 10
+    theta = -2 * np.pi * t / P                # tumbling
+    Y = 0.3 + 0.02 * np.sin(2 * np.pi * t / P)
+    W = np.gradient(theta, t)
+    def write(name, y):
+        d = np.column_stack([t, t, y, theta, 0 * t, 0 * t, W, 0.1 + 0 * t, 0.1 + 0 * t, 0 * t])
+        np.savetxt(tmp_path / name, d, header="time X/d Y/d theta U V Omega gl gu rep")
+        return tmp_path / name
+    ok, diff = runner.steady_state(write("a.dat", Y), window=10.0, tol=0.01, omega_scale=1.0)
+    assert ok and max(diff.values()) < 1e-3, diff
+    ok, diff = runner.steady_state(write("b.dat", Y + 0.005 * t), window=10.0, tol=0.01)
+    assert not ok and abs(diff["Y_mean"] - 0.05) < 1e-3, diff
+    ok, _ = runner.steady_state(write("c.dat", Y), window=25.0, tol=0.01)
+    assert not ok
+
+
+def test_run_stops_at_steady_state_and_segments_equal_one_run(tmp_path):
+    """Through the LAMMPS module: (1) with a tolerance any series meets, the
+    run stops as steady at the first check after two windows (the criterion
+    itself is tested on synthetic series above); (2) with an unreachable
+    tolerance it runs in segments to the time limit, and its trajectory
+    equals that of one plain run to 1e-12."""
+    common = dict(res=5, X0=2.0, Y0=0.2, theta0=20.0)
+    rest = runner.run_case(dict(common, tend=1.0), tmp_path / "rest",
+                           steady=dict(window=0.2, tol=1e3, check=0.1))
+    assert rest["stop"] == "steady"   # traj.dat every 100 steps = 0.03125: 6 samples a window
+    assert 0.4 - 1e-9 <= rest["time"] <= 0.5 + 1e-3, rest["time"]
+    flow = runner.run_case(dict(common, tend=0.3), tmp_path / "flow",
+                           steady=dict(window=0.1, tol=1e-12, check=0.05))
+    assert flow["stop"] == "time_limit" and abs(flow["time"] - 0.3) < 1e-3
+    plain = runner.run_case(dict(common, tend=0.3), tmp_path / "plain")
+    a = np.loadtxt(tmp_path / "flow" / "traj.dat", comments="#")
+    b = np.loadtxt(tmp_path / "plain" / "traj.dat", comments="#")
+    # the segmented run prints the setup row once more per run command: compare by time
+    _, ia = np.unique(a[:, 0], return_index=True)
+    _, ib = np.unique(b[:, 0], return_index=True)
+    a, b = a[ia], b[ib]
+    assert a.shape == b.shape and a.shape[0] > 5
+    assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(b).max())

@@ -1,0 +1,220 @@
+"""PNG figures of runs and sweeps (matplotlib, Agg canvas, no pyplot state).
+
+Dump figures (a dump path or a loaded :class:`sph_slip.analysis.Dump`, and
+its scene.json; the last frame unless ``frame`` is given):
+:func:`profile_figure`, :func:`pressure_map_figure`,
+:func:`surface_pressure_figure`.
+Run figures: :func:`trajectory_figure` (traj.dat files or case directories).
+Sweep figures (a sweep directory of case directories with result.json):
+:func:`phase_diagram_figure`, :func:`equilibrium_figure`.
+Each function writes `out` and returns its path.
+"""
+import json
+import math
+import pathlib
+import re
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Ellipse
+
+from . import analysis, runner
+from .analytic import poiseuille_slip
+from .classify import MOTION_TYPES, load_traj
+
+MARKERS = dict(lying="o", standing="s", tumbling="^", leaning="D", rolling="v",
+               inclined="P", unknown="x")
+
+
+def _figure(nrows=1, ncols=1, size=(6.0, 4.0), **kw):
+    fig = Figure(figsize=size, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols, squeeze=False, **kw)
+
+
+def _save(fig, out):
+    out = pathlib.Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120)
+    return out
+
+
+def _frame(dump, scene, frame):
+    if isinstance(dump, analysis.Dump):
+        return dump[frame]
+    return analysis.load(dump, scene)[frame]
+
+
+def profile_figure(dump, scene=None, out="profile.png", frame=-1, nbins=None, exclude=None):
+    """Binned SPH velocity profile u(y)/U0 with the analytic slip profile."""
+    f = _frame(dump, scene, frame)
+    s = f.scene
+    pr = analysis.velocity_profile(f, nbins=nbins, exclude=exclude)
+    d, U0 = s["d"], s["U0"]
+    yy = np.linspace(-d, d, 201)
+    ua = poiseuille_slip(yy, d, s["fb"], s["nu"], Llo=s.get("Llo", 0.0),
+                                  Lup=s.get("Lup", 0.0))
+    fig, ax = _figure()
+    ax = ax[0, 0]
+    ax.plot(ua / U0, yy / d, "-", color="k", label="analytic (slip)")
+    ax.plot(pr.u / U0, pr.y / d, "o", ms=4, mfc="none", label="SPH")
+    ax.set_xlabel("$u/U_0$")
+    ax.set_ylabel("$y/d$")
+    what = "" if pr.excluded is None else f", |x - X| >= {pr.excluded[1]:g}"
+    ax.set_title(f"step {f.step}: L2 error {pr.l2:.3g}{what}\n"
+                 f"$L_{{up}}$ = {s.get('Lup', 0):g}, $L_{{lo}}$ = {s.get('Llo', 0):g}")
+    ax.legend()
+    return _save(fig, out)
+
+
+def _draw_ellipse(ax, pose, s, d):
+    ax.add_patch(Ellipse((pose.x / d, pose.y / d), 2 * s["a"] / d, 2 * s["b"] / d,
+                         angle=math.degrees(pose.theta), fill=False, color="k", lw=1))
+
+
+def pressure_map_figure(dump, scene=None, out="pressure.png", frame=-1, nx=200, ny=None):
+    """Map of p / (0.5 rho0 U0^2) with the fitted ellipse outline."""
+    f = _frame(dump, scene, frame)
+    s = f.scene
+    g = analysis.pressure_grid(f, nx=nx, ny=ny)
+    d = s["d"]
+    fig, ax = _figure(size=(9.0, 3.2))
+    ax = ax[0, 0]
+    lim = np.nanmax(np.abs(g.p)) if np.isfinite(g.p).any() else 1.0
+    im = ax.pcolormesh(g.x / d, g.y / d, g.p, shading="nearest", cmap="RdBu_r",
+                       vmin=-lim, vmax=lim)
+    if f.of_type(s.get("body_type", 4)).any():
+        _draw_ellipse(ax, analysis.ellipse_pose(f), s, d)
+    ax.set_aspect("equal")
+    ax.set_xlabel("$x/d$")
+    ax.set_ylabel("$y/d$")
+    ax.set_title(f"step {f.step}: $p/(\\rho_0 U_0^2/2)$")
+    fig.colorbar(im, ax=ax, shrink=0.8)
+    return _save(fig, out)
+
+
+def surface_pressure_figure(dump, scene=None, out="surface.png", frame=-1, ngamma=180):
+    """Surface pressure and its y-projection against the angle gamma."""
+    f = _frame(dump, scene, frame)
+    sp = analysis.surface_pressure(f, ngamma=ngamma)
+    fig, ax = _figure()
+    ax = ax[0, 0]
+    ax.plot(sp.gamma, sp.p, "-", label="$p$")
+    ax.plot(sp.gamma, sp.pny, "--", label="$p\\,n_y$")
+    ax.axhline(0.0, color="0.6", lw=0.5)
+    ax.set_xlim(0, 2 * math.pi)
+    ax.set_xticks(np.arange(5) * math.pi / 2, ["0", "$\\pi/2$", "$\\pi$", "$3\\pi/2$", "$2\\pi$"])
+    ax.set_xlabel("$\\gamma$ (from the major axis)")
+    ax.set_ylabel("$p/(\\rho_0 U_0^2/2)$")
+    ax.set_title(f"step {f.step}: X/d = {sp.pose.x / f.scene['d']:.3f}, "
+                 f"Y/d = {sp.pose.y / f.scene['d']:.3f}, theta = {sp.pose.theta:.3f}")
+    ax.legend()
+    return _save(fig, out)
+
+
+def param_value(params, name):
+    """A case parameter, or the deck's default when the case did not set it
+    (None if neither)."""
+    if name in params:
+        return params[name]
+    m = re.search(rf"^variable\s+{re.escape(name)}\s+index\s+(\S+)",
+                  pathlib.Path(runner.DECK).read_text(), re.M)
+    return _number(m.group(1)) if m else None
+
+
+def _number(s):
+    """A deck default string as a number when it is one."""
+    try:
+        return float(s)
+    except ValueError:
+        return s
+
+
+def _traj_source(src):
+    """(traj.dat path, params dict) of a case directory or a traj file."""
+    p = pathlib.Path(src)
+    traj = p / "traj.dat" if p.is_dir() else p
+    res = traj.parent / runner.RESULT
+    params = json.loads(res.read_text()).get("params", {}) if res.is_file() else {}
+    return traj, params
+
+
+def trajectory_figure(sources, out="trajectory.png", label="Lup"):
+    """Y/d and theta against X/d for several runs (traj.dat files or case
+    directories), labelled by the parameter `label` (from each case's
+    result.json, else the deck default; the file name if neither)."""
+    fig, ax = _figure(2, 1, size=(7.0, 5.5), sharex=True)
+    for src in sources:
+        traj, params = _traj_source(src)
+        c = load_traj(traj)
+        v = param_value(params, label) if params else None
+        name = f"{label} = {v:g}" if isinstance(v, (int, float)) else (
+            f"{label} = {v}" if v is not None else f"{traj.parent.name}/{traj.name}")
+        ax[0, 0].plot(c["X"], c["Y"], label=name)
+        ax[1, 0].plot(c["X"], c["theta"], label=name)
+    ax[0, 0].set_ylabel("$Y/d$")
+    ax[1, 0].set_ylabel("$\\theta$ (rad)")
+    ax[1, 0].set_xlabel("$X/d$")
+    ax[0, 0].legend(fontsize="small")
+    return _save(fig, out)
+
+
+def _results(sweep_dir):
+    from .sweep import collect
+    return collect(sweep_dir)
+
+
+def _motion(res):
+    m = (res.get("classification") or {}).get("motion")
+    return m if m in MOTION_TYPES else "unknown"
+
+
+def phase_diagram_figure(sweep_dir, x="Lup", y="beta", out="phase.png"):
+    """One marker per motion type in the (x, y) parameter plane of a sweep
+    (result.json: params and classification.motion)."""
+    pts = {}
+    for res in _results(sweep_dir):
+        p = res.get("params", {})
+        xv, yv = param_value(p, x), param_value(p, y)
+        if isinstance(xv, (int, float)) and isinstance(yv, (int, float)):
+            pts.setdefault(_motion(res), []).append((xv, yv))
+    fig, ax = _figure()
+    ax = ax[0, 0]
+    for m in MOTION_TYPES + ("unknown",):
+        if m in pts:
+            a = np.array(pts[m], float)
+            ax.plot(a[:, 0], a[:, 1], MARKERS[m], ms=8, mfc="none", mew=1.5, ls="", label=m)
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_title(f"motion types ({sum(map(len, pts.values()))} cases)")
+    if pts:
+        ax.legend(fontsize="small")
+    return _save(fig, out)
+
+
+def equilibrium_figure(sweep_dir, x="Lup", out="equilibrium.png", series="beta"):
+    """classification.y_eq against the parameter x, one line per value of
+    the parameter `series` (None: a single series)."""
+    lines = {}
+    for res in _results(sweep_dir):
+        p = res.get("params", {})
+        yeq = (res.get("classification") or {}).get("y_eq")
+        xv = param_value(p, x)
+        if yeq is None or not isinstance(xv, (int, float)):
+            continue
+        key = param_value(p, series) if series else None
+        lines.setdefault(key, []).append((xv, yeq))
+    fig, ax = _figure()
+    ax = ax[0, 0]
+    numeric = lambda k: isinstance(k, (int, float))
+    for key in sorted(lines, key=lambda k: (not numeric(k), k if numeric(k) else str(k))):
+        a = np.array(sorted(lines[key]), float)
+        lab = None if key is None else f"{series} = {key:g}" if numeric(key) \
+            else f"{series} = {key}"
+        ax.plot(a[:, 0], a[:, 1], "o-", label=lab)
+    ax.set_xlabel(x)
+    ax.set_ylabel("$Y_{eq}/d$")
+    if series and lines:
+        ax.legend(fontsize="small")
+    return _save(fig, out)

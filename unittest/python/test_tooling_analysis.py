@@ -1,0 +1,297 @@
+"""sph_slip.analysis and sph_slip.plots: synthetic dumps with known fields
+(exact checks), one short real run of the flagship deck, and every figure."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES, run_lmp
+from sph_slip import analysis, cli, plots
+from sph_slip.analytic import poiseuille_slip
+
+# the flagship's channel at res 5: d = 0.7, dx = 0.05, walls 3 layers deep,
+# box y in [-0.85, 0.85] (negative lower bound), a short periodic length
+D, DX, NLAYER, LX = 0.7, 0.05, 3, 1.0
+YLO = -D - NLAYER * DX
+C, RHO0, NU, FB = 10.0, 1.0, 1.0, 4.0
+LUP, LLO = 0.35, 0.07
+G = 0.01                              # density gradient d rho / dy of the fluid
+SCENE = dict(a=0.5, b=0.25, d=D, dx=DX, Lx=LX, rc=3 * DX, c=C, rho0=RHO0, nu=NU, fb=FB,
+             U0=FB * D * D / (2 * NU), Lup=LUP, Llo=LLO, Le=0.0, fluid_type=1, body_type=4)
+
+
+def lattice():
+    """Lattice points (x, y) at cell centres of the box, and their types."""
+    xs = (np.arange(round(LX / DX)) + 0.5) * DX
+    ys = YLO + (np.arange(round(2 * (D + NLAYER * DX) / DX)) + 0.5) * DX
+    X, Y = np.meshgrid(xs, ys)
+    x, y = X.ravel(), Y.ravel()
+    t = np.where(y < -D, 2, np.where(y > D, 3, 1))
+    return x, y, t
+
+
+def write_dump(path, frames, with_z=False, seed=1):
+    """A LAMMPS text dump: frames = list of (step, x, y, t, vx, vy, rho);
+    atoms written in a shuffled id order (the reader sorts by id)."""
+    cols = "id type x y z vx vy vz c_rhoatom" if with_z else "id type x y vx vy c_rhoatom"
+    rng = np.random.default_rng(seed)
+    with open(path, "w") as f:
+        for step, x, y, t, vx, vy, rho in frames:
+            n = len(x)
+            f.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n}\n"
+                    f"ITEM: BOX BOUNDS pp ff pp\n0 {LX!r}\n{YLO!r} {-YLO!r}\n"
+                    f"{-DX / 2!r} {DX / 2!r}\nITEM: ATOMS {cols}\n")
+            for i in rng.permutation(n):
+                z = " 0" if with_z else ""
+                vz = " 0" if with_z else ""
+                f.write(f"{i + 1} {t[i]} {x[i]!r} {y[i]!r}{z} {vx[i]!r} {vy[i]!r}{vz} {rho[i]!r}\n")
+
+
+def fields(x, y, t, scale=1.0, rho=None):
+    fluid = t == 1
+    vx = np.where(fluid, scale * poiseuille_slip(y, D, FB, NU, Llo=LLO, Lup=LUP), 0.0)
+    if rho is None:
+        rho = np.where(fluid, RHO0 + G * y, RHO0)
+    return vx, np.zeros_like(x), rho
+
+
+@pytest.fixture(params=[False, True], ids=["2d", "with_z"])
+def synthetic(request, tmp_path):
+    """Two frames: the exact slip profile (step 0) and half of it (step 100);
+    the 2D columns of the flagship, or with z and vz (MDAnalysis' stock reader)."""
+    x, y, t = lattice()
+    frames = [(s, x, y, t) + fields(x, y, t, scale) for s, scale in ((0, 1.0), (100, 0.5))]
+    write_dump(tmp_path / "flow.dump", frames, with_z=request.param)
+    (tmp_path / "scene.json").write_text(json.dumps(SCENE))
+    return tmp_path
+
+
+def test_load_positions_not_shifted(synthetic):
+    """Positions come out in box coordinates (the walls' lowest row at the
+    written y = -0.825) although MDAnalysis alone shifts them to the box
+    origin (0.025); float32 in MDAnalysis, hence 1e-6."""
+    dump = analysis.load(synthetic / "flow.dump")
+    assert len(dump) == 2 and [f.step for f in dump] == [0, 100]
+    x, y, t = lattice()
+    f = dump[0]
+    assert np.array_equal(f.ids, np.arange(1, len(x) + 1)) and np.array_equal(f.types, t)
+    walls = (f.types == 2) | (f.types == 3)
+    assert f.positions[walls, 1].min() == pytest.approx(YLO + DX / 2, abs=1e-6)
+    assert f.positions[walls, 1].max() == pytest.approx(-YLO - DX / 2, abs=1e-6)
+    assert np.abs(f.positions - np.column_stack([x, y])).max() < 1e-6
+    assert dump.universe.atoms.positions[:, 1].min() == pytest.approx(DX / 2, abs=1e-6)
+    assert f.lo[1] == YLO and np.array_equal(f.density, fields(x, y, t)[2])
+    assert dump[-1].step == 100
+
+
+def test_velocity_profile_exact(synthetic):
+    """One bin per lattice row, the rows at the bin centres: the binned
+    velocity is the analytic slip profile to round-off."""
+    dump = analysis.load(synthetic / "flow.dump")
+    pr = analysis.velocity_profile(dump[0])
+    assert len(pr.y) == 28 and np.all(pr.count == round(LX / DX))
+    assert pr.l2 < 1e-10
+    assert np.abs(pr.u - pr.u_analytic).max() < 1e-12
+    ua = poiseuille_slip(pr.y, D, FB, NU, Llo=LLO, Lup=LUP)
+    assert np.array_equal(pr.u_analytic, ua) and ua[0] > 0   # slip at the lower wall
+    assert analysis.velocity_profile(dump[1]).l2 == pytest.approx(0.5, abs=1e-12)
+    # excluded strip |x - X| < 0.2 (periodic): 8 of the 20 columns, also across x = 0
+    for X in (0.5, 0.0):
+        ex = analysis.velocity_profile(dump[0], exclude=0.2, centre=X)
+        assert np.all(ex.count == 12) and ex.l2 < 1e-10 and ex.excluded == (X, 0.2)
+    coarse = analysis.velocity_profile(dump[0], nbins=7)   # 4 rows a bin: bin mean != centre
+    assert np.all(coarse.count == 80) and 1e-5 < coarse.l2 < 1e-2
+
+
+def test_pressure_grid_linear(synthetic):
+    """p = c^2 (rho - rho0) with rho = rho0 + G y. The Shepard sum is a
+    convex combination, so constants are exact everywhere. For a linear
+    field the error is c^2 G <(y_j - y) V_j>_W / <V_j>_W: zero by symmetry
+    for a symmetric neighbourhood of equal volumes; with V_j = dx^2/rho_j
+    the pairs y +- s give exactly -c^2 G^2 s^2 / rho(y) each. So at interior
+    grid rows on lattice rows (full support in the fluid, |y| <= d - 3h) the
+    error is -c^2 G^2 M2 / rho(y), M2 the W(V+ + V-)-weighted mean of s^2
+    (to O(G) relative: the kernel's second moment on the lattice, about
+    0.48 h^2), and |error| <= c^2 G^2 (3h)^2 / rho_min, far below the
+    first-order bound c^2 G 3h of an asymmetric neighbourhood (walls)."""
+    f = analysis.load(synthetic / "flow.dump")[0]
+    g = analysis.pressure_grid(f, nx=37, ny=28)              # rows on the lattice rows
+    assert g.p.shape == (28, 37) and np.isfinite(g.p).all()
+    scale = 0.5 * RHO0 * SCENE["U0"] ** 2
+    err = g.p - (C ** 2 * G * g.y / scale)[:, None]
+    interior = np.abs(g.y) <= D - 3 * DX + 1e-12
+    bound = C ** 2 * G ** 2 * (3 * DX) ** 2 / (RHO0 - G * D) / scale
+    assert np.abs(err[interior]).max() <= bound
+    k = np.arange(-3, 4) * DX                                  # M2 at a lattice node
+    sx, sy = np.meshgrid(k, k)
+    w = analysis.quintic(np.hypot(sx, sy), DX)
+    m2 = (w * sy ** 2).sum() / w.sum()
+    expect = -C ** 2 * G ** 2 * m2 / (RHO0 + G * g.y[interior]) / scale
+    assert np.allclose(err[interior], expect[:, None], rtol=0.01, atol=0)
+    assert np.abs(err).max() <= C ** 2 * G * 3 * DX / scale
+    # a constant density: exact everywhere, walls included
+    x, y, t = lattice()
+    f.density = np.full(len(x), RHO0 + 0.02)
+    const = analysis.pressure_grid(f, nx=13, ny=9).p
+    assert np.abs(const - C ** 2 * 0.02 / (0.5 * RHO0 * SCENE["U0"] ** 2)).max() < 1e-12
+    # no fluid within 3h (deep in the wall band): NaN
+    assert np.isnan(analysis.interpolate(f, [[0.5, YLO + 0.01]], analysis.pressure(f)))[0]
+
+
+def test_interpolation_periodic_in_x(synthetic):
+    """rho = rho0 + eps sin(k x): at grid points on lattice columns the
+    x-symmetric pairs give sin(k x) sum cos(k s) W / sum W, the same factor
+    for every column, also next to x = 0 and x = Lx (periodic images)."""
+    f = analysis.load(synthetic / "flow.dump")[0]
+    x, y, t = lattice()
+    eps, k = 1e-6, 2 * math.pi / LX
+    f.density = RHO0 + eps * np.sin(k * x)
+    g = analysis.pressure_grid(f, nx=round(LX / DX), ny=28)
+    ratio = g.p[14] * 0.5 * RHO0 * SCENE["U0"] ** 2 / (C ** 2 * eps * np.sin(k * g.x))
+    assert np.ptp(ratio) < 1e-4 and 0.8 < ratio.mean() < 1.0
+
+
+def band_frame(X, Y, theta, h=0.004, lx=5.0):
+    """A Frame holding only an ellipse band (a = 0.5, b = 0.25, depth 0.15)
+    sampled on a fine lattice, wrapped into [0, lx)."""
+    a, b, rc = 0.5, 0.25, 0.15
+    xs, ys = np.arange(-0.6, 0.6, h), np.arange(-0.6, 0.6, h)
+    P = np.array(np.meshgrid(xs, ys)).reshape(2, -1).T
+    inside = (P[:, 0] / a) ** 2 + (P[:, 1] / b) ** 2 <= 1
+    core = (P[:, 0] / (a - rc)) ** 2 + (P[:, 1] / (b - rc)) ** 2 < 1
+    P = P[inside & ~core]
+    c, s = math.cos(theta), math.sin(theta)
+    pos = np.column_stack([X + c * P[:, 0] - s * P[:, 1], Y + s * P[:, 0] + c * P[:, 1]])
+    pos[:, 0] %= lx
+    n = len(pos)
+    scene = dict(SCENE, Lx=lx)
+    return analysis.Frame(index=0, step=0, lo=np.array([0.0, YLO, -0.025]),
+                          hi=np.array([lx, -YLO, 0.025]), ids=np.arange(1, n + 1),
+                          types=np.full(n, 4), positions=pos, velocities=None, density=None,
+                          scene=scene)
+
+
+@pytest.mark.parametrize("X,Y,theta", [(0.05, -0.1, 0.6), (4.9, 0.2, -1.2), (2.0, 0.0, 0.0)])
+def test_ellipse_pose_fine_band(X, Y, theta):
+    """Centre (across the periodic boundary too) and angle of a finely
+    sampled band to 1e-3 a; the surface points lie on the ellipse."""
+    pose = analysis.ellipse_pose(band_frame(X, Y, theta))
+    dx = (pose.x - X + 2.5) % 5.0 - 2.5
+    assert abs(dx) < 5e-4 and abs(pose.y - Y) < 5e-4
+    assert abs((pose.theta - theta + math.pi / 2) % math.pi - math.pi / 2) < 1e-3
+    pts, nrm = analysis.ellipse_surface(analysis.Pose(X, Y, theta, 0), 0.5, 0.25,
+                                        np.linspace(0, 2 * math.pi, 50))
+    c, s = math.cos(theta), math.sin(theta)
+    xb = c * (pts[:, 0] - X) + s * (pts[:, 1] - Y)
+    yb = -s * (pts[:, 0] - X) + c * (pts[:, 1] - Y)
+    assert np.allclose((xb / 0.5) ** 2 + (yb / 0.25) ** 2, 1.0)
+    assert np.allclose(np.hypot(nrm[:, 0], nrm[:, 1]), 1.0)
+    assert np.all(np.einsum("ij,ij->i", nrm, pts - [X, Y]) > 0)   # outward
+
+
+@pytest.fixture(scope="module")
+def flagship(tmp_path_factory):
+    """The real flagship deck for 64 steps with a dump every 20 (4 frames)."""
+    wd = tmp_path_factory.mktemp("flagship")
+    run_lmp(EXAMPLES / "ellipse" / "in.ellipse", wd,
+            {"common": EXAMPLES / "common" / "ellipse_channel.lmp", "tend": 0.02, "dump": 20})
+    return wd
+
+
+def test_flagship_dump(flagship, capsys):
+    """Pose fitted from the body particles of the first frame against the
+    deck's X0 d = 1.4, Y0 d = 0.14, theta0 = 0. X and theta to 1e-3 a (the
+    lattice band is symmetric about x = 1.4); Y to 0.1 dx only: at res 5 the
+    lattice sampling of the band leaves Y0 undetermined within about
+    [0.1384, 0.1404] even with every particle's membership (body, fluid,
+    deleted core), and the band's mean is 0.1366. Surface pressure finite at
+    every gamma of every frame."""
+    dump = analysis.load(flagship / "flow.dump", flagship / "scene.json")
+    s = dump.scene
+    assert len(dump) == 4 and dump[-1].step == 60
+    a = s["a"]
+    pose = analysis.ellipse_pose(dump[0])
+    assert abs(pose.x - 1.4) < 1e-3 * a and abs(pose.theta) < 1e-3
+    assert abs(pose.y - 0.14) < 0.1 * s["dx"]
+    for f in dump:
+        sp = analysis.surface_pressure(f, ngamma=90)
+        assert np.isfinite(sp.p).all() and np.isfinite(sp.pny).all()
+        assert sp.gamma[0] == 0 and sp.gamma[-1] < 2 * math.pi
+        assert abs(sp.pose.x - 1.4) < 0.01 and abs(sp.pose.theta) < 0.01
+    g = analysis.pressure_grid(dump[-1], nx=100)
+    assert np.isnan(g.p).any() and np.isfinite(g.p).mean() > 0.9      # NaN inside the body
+    assert np.isfinite(analysis.velocity_profile(dump[-1], exclude=0.6).l2)
+    assert cli.main(["analyze", str(flagship / "flow.dump"), "--exclude", "0.6"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["step"] == 60 and out["surface_nan"] == 0 and out["exclude"][1] == 0.6
+    assert out["p_min"]["value"] <= out["p_max"]["value"]
+
+
+# ---------------------------------------------------------------- figures
+
+def traj_lines(kind):
+    t = np.linspace(0, 2, 21)
+    X = 2 + 0.5 * t
+    Y = 0.2 * np.exp(-t) if kind == "settle" else 0.3 + 0 * t
+    th = 0.1 * np.sin(3 * t) if kind == "settle" else math.pi * t
+    cols = [t, X, Y, th, 0 * t + 0.5, 0 * t, 0 * t, 0.5 + 0 * t, 0.3 + 0 * t, 0 * t]
+    if kind == "settle":
+        cols.append(0 * t)          # the newer wall_sph column
+    return "# time X/d Y/d theta U V Omega gap_lower gap_upper repulsion wall_sph\n" + \
+        "\n".join(" ".join(f"{c[i]:.6g}" for c in cols) for i in range(len(t))) + "\n"
+
+
+@pytest.fixture
+def sweep_dir(tmp_path):
+    """A fake sweep: case directories with result.json (and traj.dat)."""
+    cases = [({"beta": 1.4, "Lup": 0.0}, "lying", 0.0), ({"beta": 1.4, "Lup": 0.5}, "inclined", 0.21),
+             ({"beta": 2.0, "Lup": 0.0}, "tumbling", 0.3), ({"beta": 2.0, "Lup": 0.5}, "rolling", 0.5),
+             ({"Lup": 1.0}, "leaning", 0.6),               # beta: the deck default 1.4
+             ({"beta": 2.0, "Lup": 1.0}, None, None)]      # unknown motion, no y_eq
+    root = tmp_path / "runs"
+    for i, (p, motion, yeq) in enumerate(cases):
+        d = root / f"case{i}"
+        d.mkdir(parents=True)
+        d.joinpath("result.json").write_text(json.dumps(
+            {"params": p, "status": "done", "classification": {"motion": motion, "y_eq": yeq}}))
+        d.joinpath("traj.dat").write_text(traj_lines("settle" if i % 2 else "tumble"))
+    return root
+
+
+def is_png(path):
+    with open(path, "rb") as f:
+        return f.read(8) == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 1000
+
+
+def test_dump_figures(flagship, tmp_path):
+    dump = analysis.load(flagship / "flow.dump")
+    outs = [plots.profile_figure(dump, None, tmp_path / "profile.png", exclude=0.6),
+            plots.pressure_map_figure(flagship / "flow.dump", flagship / "scene.json",
+                                      tmp_path / "pressure.png", nx=80),
+            plots.surface_pressure_figure(dump, None, tmp_path / "surface.png", frame=0)]
+    assert all(is_png(o) for o in outs)
+
+
+def test_run_and_sweep_figures(sweep_dir, flagship, tmp_path):
+    srcs = [sweep_dir / "case0", sweep_dir / "case1" / "traj.dat", flagship / "traj.dat"]
+    outs = [plots.trajectory_figure(srcs, tmp_path / "traj.png", label="Lup"),
+            plots.phase_diagram_figure(sweep_dir, x="Lup", y="beta", out=tmp_path / "phase.png"),
+            plots.equilibrium_figure(sweep_dir, x="Lup", out=tmp_path / "eq.png"),
+            plots.equilibrium_figure(sweep_dir, x="beta", out=tmp_path / "eq1.png", series=None)]
+    assert all(is_png(o) for o in outs)
+    assert plots.param_value({"Lup": 0.5}, "beta") == 1.4     # deck default
+
+
+@pytest.mark.parametrize("kind", ["profile", "pressure", "surface", "trajectory", "phase",
+                                  "equilibrium"])
+def test_plot_cli(kind, flagship, sweep_dir, tmp_path, capsys):
+    inputs = {"profile": [str(flagship / "flow.dump")], "pressure": [str(flagship / "flow.dump")],
+              "surface": [str(flagship / "flow.dump")],
+              "trajectory": [str(sweep_dir / "case0"), str(sweep_dir / "case3")],
+              "phase": [str(sweep_dir)], "equilibrium": [str(sweep_dir)]}[kind]
+    out = tmp_path / f"{kind}.png"
+    extra = {"pressure": ["--nx", "60"], "trajectory": ["--label", "beta"],
+             "phase": ["--x", "Lup", "--y", "beta"], "equilibrium": ["--x", "Lup"]}.get(kind, [])
+    assert cli.main(["plot", kind, *inputs, "-o", str(out), *extra]) == 0
+    assert is_png(out) and capsys.readouterr().out.strip() == str(out)
