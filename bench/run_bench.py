@@ -35,20 +35,35 @@ CASES = {
 }
 
 
+def cpu_times():
+    """Aggregate (total, steal) jiffies from /proc/stat (0, 0 where absent)."""
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+        return sum(v[:8]), v[7] if len(v) > 7 else 0
+    except OSError:
+        return 0, 0
+
+
 def run(deck, scene, ranks, steps):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     cmd = [LMP, "-in", str(HERE / deck), "-var", "scene", str(HERE / scene),
            "-var", "nsteps", str(steps), "-log", "none", "-echo", "none"]
     if ranks > 1:
         cmd = ["mpirun", "-np", str(ranks), "--oversubscribe", "--bind-to", "core"] + cmd
+    t0, s0 = cpu_times()
     with tempfile.TemporaryDirectory() as tmp:
         out = subprocess.run(cmd, cwd=tmp, env=env, capture_output=True, text=True, check=True).stdout
+    t1, s1 = cpu_times()
+    # a virtual machine's hypervisor may take CPU time away ("steal"): a run
+    # with much steal measures the host, not the code
+    steal = (s1 - s0) / (t1 - t0) if t1 > t0 else 0.0
     loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out)
     t, _, n, natoms = loops[-1]
     pair = re.findall(r"^Pair\s*\|[^|]*\|\s*([0-9.eE+-]+)", out, re.M)
     modify = re.findall(r"^Modify\s*\|[^|]*\|\s*([0-9.eE+-]+)", out, re.M)
     return (float(t), int(n), int(natoms), float(pair[-1]) if pair else float("nan"),
-            float(modify[-1]) if modify else float("nan"))
+            float(modify[-1]) if modify else float("nan"), steal)
 
 
 def main():
@@ -74,14 +89,14 @@ def main():
                     if code not in best or res[0] < best[code][0]:
                         best[code] = res
             for code in decks:
-                t, n, natoms, tpair, tmod = best[code]
+                t, n, natoms, tpair, tmod, steal = best[code]
                 ns = t / (n * natoms) * 1e9
                 rows.append(dict(case=case, code=code, ranks=ranks, steps=n, atoms=natoms,
                                  seconds=t, ns_per_atom_step=ns, pair_fraction=tpair / t,
-                                 modify_fraction=tmod / t))
+                                 modify_fraction=tmod / t, cpu_steal=steal))
                 print(f"{case:8s} {code:9s} {ranks} rank(s): {ns:8.1f} ns/atom/step "
                       f"({natoms} atoms, {n} steps, {t:.2f} s, pair {100 * tpair / t:.0f}%, "
-                      f"fixes {100 * tmod / t:.0f}%)")
+                      f"fixes {100 * tmod / t:.0f}%, CPU steal {100 * steal:.0f}%)")
                 all_rows.append(rows[-1])
         by = {(r["code"], r["ranks"]): r["ns_per_atom_step"] for r in rows}
         for ranks in args.ranks:

@@ -218,9 +218,13 @@ void PairSPHTVF::compute(int eflag, int vflag)
   if (dim == 2) gather<2>(nall);
   else gather<3>(nall);
 
-#define SPH_TVF_EVAL(K)                                                 \
-  if (dim == 2) newton ? eval<K, 1, 2>(nlocal) : eval<K, 0, 2>(nlocal); \
-  else newton ? eval<K, 1, 3>(nlocal) : eval<K, 0, 3>(nlocal);
+#define SPH_TVF_EVAL(K)                                                   \
+  if (dim == 2) newton ? eval<K, 1, 2>(nlocal) : eval<K, 0, 2>(nlocal);   \
+  else newton ? eval<K, 1, 3>(nlocal) : eval<K, 0, 3>(nlocal);            \
+  if (contact_body && contact_wall) {                                     \
+    if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal) : eval_contact<K, 0, 2>(nlocal); \
+    else newton ? eval_contact<K, 1, 3>(nlocal) : eval_contact<K, 0, 3>(nlocal);          \
+  }
   switch (kernel.type) {
     case SPHKernel::QUINTIC: SPH_TVF_EVAL(SPHKernel::Quintic); break;
     case SPHKernel::WENDLAND_C2: SPH_TVF_EVAL(SPHKernel::WendlandC2); break;
@@ -302,8 +306,7 @@ template <int DIM> void PairSPHTVF::scatter(int n)
 template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
 {
   using L = Layout<DIM>;
-  int *type = atom->type, *mask = atom->mask;
-  const int contact = contact_body && contact_wall;
+  int *type = atom->type;
   const double cutsq_g = cut_global * cut_global;
   const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
   const double pbg = pb;
@@ -328,46 +331,8 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       const double *aj = adata + (bigint) j * L::SIZE;
+      if (!fluid_i && aj[L::VOL] < 0.0) continue;    // boundary-boundary: see eval_contact()
       double d[DIM], rsq = 0.0;
-      if (!fluid_i && aj[L::VOL] < 0.0) {    // boundary-boundary: only body-wall contact
-        if (!contact || !((mask[i] & contact_body && mask[j] & contact_wall) ||
-                          (mask[i] & contact_wall && mask[j] & contact_body)))
-          continue;
-        for (int k = 0; k < DIM; k++) {
-          d[k] = ai[L::X + k] - aj[L::X + k];
-          rsq += d[k] * d[k];
-        }
-        if (rsq >= cutsq_g) continue;
-        // as if both were fluid: their (extrapolated) pressures and their
-        // actual velocities; no continuity or transport terms (their density
-        // is the boundary fixes' business)
-        const double r = sqrt(rsq);
-        const double g = dnorm * K::deriv(r * hinv) / r;
-        const double rho_j = aj[L::RHO], vol_j = fabs(aj[L::VOL]);
-        const double s = (volsq_i + vol_j * vol_j) * g;
-        const double pij = (rho_j * p_i + rho_i * aj[L::P]) / (rho_i + rho_j);
-        const double eta_ij = etai[type[j]];
-        double F[DIM];
-        for (int k = 0; k < DIM; k++) {
-          F[k] = s * (-pij * d[k] + eta_ij * (ai[L::VCONT + k] - aj[L::VCONT + k]));
-          fi[k] += F[k];
-        }
-        const double tq = DIM == 2 ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
-        dri += tq;
-        if (NEWTON || j < nlocal) {
-          double *accj = acc + (bigint) j * L::ASIZE;
-          for (int k = 0; k < DIM; k++) accj[L::F + k] -= F[k];
-          accj[L::DRHO] += tq;
-        }
-        if (evflag)
-          ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
-                       d[1], DIM == 3 ? d[DIM - 1] : 0.0);
-        const int bodybits = (mask[i] & contact_body) ? (mask[i] & contact_body) : (mask[j] & contact_body);
-        int ig = 0;
-        while (!((bodybits >> ig) & 1)) ig++;
-        ncontact[ig]++;
-        continue;
-      }
       for (int k = 0; k < DIM; k++) {
         d[k] = ai[L::X + k] - aj[L::X + k];
         rsq += d[k] * d[k];
@@ -400,16 +365,31 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
         fi[k] += F[k];
         bi[k] += sb * d[k];
       }
-      // a boundary atom's DRHO slot holds its lever torque (see scatter)
-      const double tq = DIM == 2 ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
-      dri += fluid_i ? vol_j * (rho_i * vce + dd) : tq;
-      if (NEWTON || j < nlocal) {
-        double *accj = acc + (bigint) j * L::ASIZE;
-        for (int k = 0; k < DIM; k++) {
-          accj[L::F + k] -= F[k];
-          accj[L::FB + k] -= sb * d[k];
+      // a boundary atom's DRHO slot holds its lever torque (see scatter);
+      // fluid-fluid pairs, the most, skip it (a branch: measured faster
+      // than selecting by arithmetic)
+      const int fluid_j = aj[L::VOL] > 0.0;
+      if (fluid_i && fluid_j) {
+        dri += vol_j * (rho_i * vce + dd);
+        if (NEWTON || j < nlocal) {
+          double *accj = acc + (bigint) j * L::ASIZE;
+          for (int k = 0; k < DIM; k++) {
+            accj[L::F + k] -= F[k];
+            accj[L::FB + k] -= sb * d[k];
+          }
+          accj[L::DRHO] += vol_i * (rho_j * vce - dd);
         }
-        accj[L::DRHO] += aj[L::VOL] > 0.0 ? vol_i * (rho_j * vce - dd) : tq;
+      } else {
+        const double tq = DIM == 2 ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
+        dri += fluid_i ? vol_j * (rho_i * vce + dd) : tq;
+        if (NEWTON || j < nlocal) {
+          double *accj = acc + (bigint) j * L::ASIZE;
+          for (int k = 0; k < DIM; k++) {
+            accj[L::F + k] -= F[k];
+            accj[L::FB + k] -= sb * d[k];
+          }
+          accj[L::DRHO] += fluid_j ? vol_i * (rho_j * vce - dd) : tq;
+        }
       }
       if (evflag)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
@@ -421,6 +401,71 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
       acci[L::FB + k] += bi[k];
     }
     acci[L::DRHO] += dri;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   body-wall contact (METHOD 4.1), a pass of its own over the few boundary
+   atoms so that the main loop stays as lean as before: pairs of one atom of
+   contact_body and one of contact_wall interact as if both were fluid, with
+   their (extrapolated) pressures and their actual velocities; no continuity
+   or transport terms (their density is the boundary fixes' business)
+------------------------------------------------------------------------- */
+
+template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_contact(int nlocal)
+{
+  using L = Layout<DIM>;
+  int *type = atom->type, *mask = atom->mask;
+  const int either = contact_body | contact_wall;
+  const double cutsq_g = cut_global * cut_global;
+  const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
+  const int inum = list->inum;
+  int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    if (!(mask[i] & either)) continue;
+    const int ibody = mask[i] & contact_body;
+    const double *ai = adata + (bigint) i * L::SIZE;
+    const double rho_i = ai[L::RHO], p_i = ai[L::P], vol_i = fabs(ai[L::VOL]);
+    const int *jlist = firstneigh[i];
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(ibody ? (mask[j] & contact_wall) : (mask[j] & contact_body))) continue;
+      const double *aj = adata + (bigint) j * L::SIZE;
+      double d[DIM], rsq = 0.0;
+      for (int k = 0; k < DIM; k++) {
+        d[k] = ai[L::X + k] - aj[L::X + k];
+        rsq += d[k] * d[k];
+      }
+      if (rsq >= cutsq_g) continue;
+      const double r = sqrt(rsq);
+      const double g = dnorm * K::deriv(r * hinv) / r;
+      const double rho_j = aj[L::RHO], vol_j = fabs(aj[L::VOL]);
+      const double s = (vol_i * vol_i + vol_j * vol_j) * g;
+      const double pij = (rho_j * p_i + rho_i * aj[L::P]) / (rho_i + rho_j);
+      const double eta_ij = eta[type[i]][type[j]];
+      double F[DIM];
+      for (int k = 0; k < DIM; k++)
+        F[k] = s * (-pij * d[k] + eta_ij * (ai[L::VCONT + k] - aj[L::VCONT + k]));
+      const double tq = DIM == 2 ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
+      double *acci = acc + (bigint) i * L::ASIZE;
+      for (int k = 0; k < DIM; k++) acci[L::F + k] += F[k];
+      acci[L::DRHO] += tq;
+      if (NEWTON || j < nlocal) {
+        double *accj = acc + (bigint) j * L::ASIZE;
+        for (int k = 0; k < DIM; k++) accj[L::F + k] -= F[k];
+        accj[L::DRHO] += tq;
+      }
+      if (evflag)
+        ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
+                     d[1], DIM == 3 ? d[DIM - 1] : 0.0);
+      const int bodybits = ibody ? ibody : (mask[j] & contact_body);
+      int ig = 0;
+      while (!((bodybits >> ig) & 1)) ig++;
+      ncontact[ig]++;
+    }
   }
 }
 

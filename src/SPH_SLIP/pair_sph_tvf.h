@@ -99,6 +99,7 @@ class PairSPHTVF : public Pair {
   template <int DIM> void gather(int);
   template <int DIM> void scatter(int);
   template <class K, int NEWTON, int DIM> void eval(int);
+  template <class K, int NEWTON, int DIM> void eval_contact(int);
   template <class K> void eval_density();
 };
 

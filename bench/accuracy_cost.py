@@ -1,0 +1,513 @@
+#!/usr/bin/python3
+"""Accuracy against cost of SPH_SLIP's numerical settings (doc/accuracy_cost.rst).
+
+One factor at a time around the baseline (quintic kernel, r_c = 3 dx,
+density summation every 10 steps, transport velocity on, dt/auto 1.0):
+resolution, kernel (Wendland C2 with its own support r_c = 2 dx), density
+reset every step and never, no transport velocity, half the time step.
+
+Problems
+  poiseuille  steady Poiseuille flow with slip (L_up = 0.5 d, L_lo = 0),
+              examples/poiseuille_slip/in.poiseuille_slip to t = 10; error =
+              relative L2 error of the fluid x velocity against
+              sph_slip.analytic.poiseuille_slip. N = 40 across for every
+              setting, N = 20 and 80 for the baseline and Wendland C2.
+  jeffery     2:1 ellipse in plane Couette flow (the deck and parameters of
+              test_ellipse_in_shear_follows_jeffery: in.cylinder_couette,
+              alpha 2, beta 6, Lfac 20, U = 0.36*3, tend 2), started at 0, 45,
+              90 and 135 degrees, b/dx = 5. The period is estimated from the
+              four windows t in [1, 2] (see jeffery_period below); error =
+              T/T_J - 1. Cost = the four runs together.
+
+Cost: LAMMPS' "Loop time" of the timed run (the wall time of the time
+stepping, summed over the four runs of a Jeffery setting) and ns per particle
+(fluid, walls and body) per step = loop_time / (steps * atoms) * 1e9.
+
+Resumable: every lmp run writes run.json in its directory and every setting
+result/<problem>_<setting>.json under --work; existing ones are not re-run
+(--retry-failed re-runs failed settings). Runs are sequential, one MPI rank.
+
+    source build/env.sh
+    /usr/bin/python3 bench/accuracy_cost.py [--problems poiseuille jeffery]
+        [--jeffery-res 5 10] [--stop-after 20:20] [--plots-only]
+    /usr/bin/python3 bench/accuracy_cost.py --dry   # a few steps per run, in a scratch dir
+
+Writes bench/results/accuracy_cost.csv and doc/figures/accuracy_cost_<problem>.png.
+"""
+import argparse
+import csv
+import datetime
+import json
+import math
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT / "python"))
+from sph_slip.analytic import poiseuille_slip, slip_length_from_profile  # noqa: E402
+from sph_slip.machine import cpu_model  # noqa: E402
+
+LMP = os.environ.get("SPH_SLIP_LMP") or shutil.which("lmp") or str(ROOT / "build" / "lammps-build" / "lmp")
+POIS_DECK = ROOT / "examples" / "poiseuille_slip" / "in.poiseuille_slip"
+CHANNEL = ROOT / "examples" / "common" / "channel.lmp"
+JEFF_DECK = ROOT / "unittest" / "python" / "decks" / "in.cylinder_couette"
+ELLIPSE_CHANNEL = ROOT / "examples" / "common" / "ellipse_channel.lmp"
+
+BASE = dict(kernel="quintic", rcfac=3, reset=10, transport="yes", dtfrac=1.0)
+# one factor at a time around the baseline
+SETTINGS = {
+    "baseline": {},
+    "wendland_c2": dict(kernel="wendland/c2", rcfac=2),
+    "reset1": dict(reset=1),
+    "reset0": dict(reset=0),
+    "transport_no": dict(transport="no"),
+    "dtfrac0.5": dict(dtfrac=0.5),
+}
+
+# the order the Jeffery settings run in (most informative first, so that a
+# time limit cuts the least: reset 1 and dtfrac 0.5 cost the most)
+JEFF_ORDER = ["baseline", "wendland_c2", "reset0", "transport_no", "reset1", "dtfrac0.5"]
+
+# Poiseuille: d = 1, nu = 1, fb = 2 nu/d^2, no-slip below, L_up = 0.5 d
+D, NU, FB, LLO, LUP = 1.0, 1.0, 2.0, 0.0, 0.5
+POIS_TEND = 10.0
+# Jeffery: a = 0.5, b = 0.25, walls at +-6 a, gamma = 0.36
+A, B, BETA, GAMMA = 0.5, 0.25, 6.0, 0.36
+JEFF_ANGLES = (0.0, 45.0, 90.0, 135.0)
+JEFF_TEND, JEFF_WINDOW = 2.0, (1.0, 2.0)
+
+
+def tasks(problems, jeffery_res, cross_kernel=True):
+    """(problem, setting, resolution) in the order they run: the cheap
+    Poiseuille matrix first, then the Jeffery settings (baseline first, the
+    doubled-cost dtfrac 0.5 last, JEFF_ORDER), then the finer Jeffery resolution."""
+    out = []
+    if "poiseuille" in problems:
+        out += [("poiseuille", s, 40) for s in SETTINGS]
+        out += [("poiseuille", "baseline", n) for n in (20, 80)]
+        if cross_kernel:
+            out += [("poiseuille", "wendland_c2", n) for n in (20, 80)]
+    if "jeffery" in problems:
+        for res in jeffery_res:
+            names = JEFF_ORDER if res == jeffery_res[0] else ["baseline"]
+            out += [("jeffery", s, res) for s in names]
+    return out
+
+
+def task_name(problem, setting, res):
+    return f"{problem}_{setting}_{'N' if problem == 'poiseuille' else 'res'}{res}"
+
+
+# ---------------------------------------------------------------- running
+
+LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+CPU = re.compile(r"([0-9.]+)% CPU use with")
+DT = re.compile(r"fix sph/tvf: timestep ([0-9.eE+-]+)")
+
+
+def lmp_run(deck, wd, variables, timeout=7200):
+    """One lmp process (1 rank) in wd; returns a dict with the cost figures,
+    or status 'failed' with LAMMPS' message. Skips a run whose run.json exists."""
+    wd.mkdir(parents=True, exist_ok=True)
+    rj = wd / "run.json"
+    if rj.exists():
+        return json.loads(rj.read_text())
+    cmd = [LMP, "-in", str(deck), "-log", "log.lammps"]
+    for k, v in variables.items():
+        cmd += ["-var", str(k), str(v)]
+    rec = dict(cmd=" ".join(cmd), start=datetime.datetime.utcnow().isoformat(timespec="seconds"),
+               load1=os.getloadavg()[0])
+    t0 = time.perf_counter()
+    try:
+        res = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, timeout=timeout)
+        out, rc = res.stdout, res.returncode
+        err = res.stderr
+    except subprocess.TimeoutExpired as exc:
+        out, rc, err = (exc.stdout or b"").decode() if isinstance(exc.stdout, bytes) else (exc.stdout or ""), -1, "timeout"
+    rec["process_wall_s"] = time.perf_counter() - t0
+    loops = LOOP.findall(out)
+    cpu = CPU.findall(out)
+    if loops:
+        t, _, n, natoms = loops[-1]
+        rec.update(loop_time_s=float(t), steps=int(n), atoms=int(natoms))
+    if cpu:
+        rec["cpu_use_pct"] = float(cpu[-1])
+    dt = DT.findall(out)
+    if dt:
+        rec["dt"] = float(dt[-1])
+    errors = [ln.strip() for ln in (out + "\n" + err).splitlines() if "ERROR" in ln]
+    if rc != 0 or errors or not loops or int(loops[-1][2]) == 0:
+        rec["status"] = "failed"
+        rec["message"] = (errors[-1] if errors else (err.strip().splitlines() or [f"exit code {rc}"])[-1])[:300]
+    else:
+        rec["status"] = "ok"
+    rj.write_text(json.dumps(rec, indent=1))
+    return rec
+
+
+def setting_vars(setting):
+    v = dict(BASE)
+    v.update(SETTINGS[setting])
+    return v
+
+
+def run_poiseuille(setting, N, wd, tend, bar):
+    v = setting_vars(setting)
+    v.update(N=N, Llo=LLO, Lup=LUP, tend=tend, common=CHANNEL)
+    bar.set_postfix_str(f"poiseuille {setting} N={N}")
+    rec = lmp_run(POIS_DECK, wd, v)
+    bar.update(1)
+    row = dict(problem="poiseuille", setting=setting, res=N, **setting_vars(setting))
+    row.update({k: rec.get(k) for k in ("status", "message", "loop_time_s", "process_wall_s",
+                                        "steps", "atoms", "dt", "cpu_use_pct", "load1")})
+    row["ns_per_particle_step"] = (rec["loop_time_s"] / (rec["steps"] * rec["atoms"]) * 1e9
+                                   if rec.get("steps") else None)
+    row["metric"] = "relative L2 error of v_x"
+    if rec["status"] == "ok":
+        data = np.loadtxt(wd / "profile.dump", skiprows=9)
+        y, u = data[:, 2], data[:, 3]
+        if not np.all(np.isfinite(data)):
+            row.update(status="failed", message="non-finite velocity in profile.dump")
+            return row
+        ue = poiseuille_slip(y, D, FB, NU, LLO, LUP)
+        row["error"] = math.sqrt(np.sum((u - ue) ** 2) / np.sum(ue ** 2))
+        dx = 2 * D / N
+        row["Lup_measured"] = slip_length_from_profile(y, u, D, 1, dx)
+        row["Llo_measured"] = slip_length_from_profile(y, u, -D, -1, dx)
+    return row
+
+
+def jeffery_omega(theta, gamma=GAMMA):
+    """Jeffery (1922), 2D, shear u = gamma y: negative (clockwise)."""
+    return -gamma * (A * A * np.sin(theta) ** 2 + B * B * np.cos(theta) ** 2) / (A * A + B * B)
+
+
+def window_ratio(traj, theta0_deg, window):
+    """Mean over the window of Omega/Omega_J(theta(t)) and the window's mean
+    angle mod pi; theta(t) = theta0 + the trapezoidal integral of Omega, as
+    in test_ellipse_in_shear_follows_jeffery."""
+    t, W = traj[:, 0], traj[:, 3]
+    theta = np.radians(theta0_deg) + np.concatenate(
+        [[0.0], np.cumsum(0.5 * (W[1:] + W[:-1]) * np.diff(t))])
+    m = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    r = W[m] / jeffery_omega(theta[m])
+    return float(r.mean()), float(np.mod(theta[m].mean(), np.pi)), float(np.abs(r - 1).max())
+
+
+def jeffery_period(thetas, ratios, interp="linear", n=20000, gamma=GAMMA):
+    """T = int_0^pi dtheta / (r(theta) |Omega_J(theta)|) with r interpolated
+    periodically (period pi) through the sampled (theta_i, r_i): 'linear'
+    (periodic piecewise linear) or 'spline' (periodic cubic spline).
+    Returns T and T_J (the same quadrature with r = 1); midpoint rule on n cells."""
+    th = (np.arange(n) + 0.5) * np.pi / n
+    o = np.argsort(thetas)
+    x, y = np.asarray(thetas)[o], np.asarray(ratios)[o]
+    if interp == "linear":
+        r = np.interp(th, x, y, period=np.pi)
+    else:
+        from scipy.interpolate import CubicSpline
+        cs = CubicSpline(np.append(x, x[0] + np.pi), np.append(y, y[0]), bc_type="periodic")
+        r = cs(np.where(th < x[0], th + np.pi, th))
+    w = np.pi / n / np.abs(jeffery_omega(th, gamma))
+    return float(np.sum(w / r)), float(np.sum(w))
+
+
+def run_jeffery(setting, res, wd, tend, window, bar):
+    v = setting_vars(setting)
+    v.update(common=ELLIPSE_CHANNEL, alpha=2.0, beta=BETA, Lfac=20, U=GAMMA * BETA * A,
+             tend=tend, res=res)
+    recs, samples = [], []
+    for th0 in JEFF_ANGLES:
+        bar.set_postfix_str(f"jeffery {setting} b/dx={res} theta0={th0:g}")
+        rec = lmp_run(JEFF_DECK, wd / f"t{int(th0)}", dict(v, theta0=th0))
+        bar.update(1)
+        recs.append(rec)
+        if rec["status"] != "ok":
+            break
+        tr = np.loadtxt(wd / f"t{int(th0)}" / "traj.dat", comments="#")
+        if not np.all(np.isfinite(tr)):
+            rec = dict(rec, status="failed", message="non-finite value in traj.dat")
+            recs[-1] = rec
+            break
+        samples.append(window_ratio(tr, th0, window))
+    row = dict(problem="jeffery", setting=setting, res=res, **setting_vars(setting))
+    row["metric"] = "T/T_J - 1 (period from 4 windows)"
+    bad = [r for r in recs if r["status"] != "ok"]
+    done = [r for r in recs if r.get("steps")]
+    row["status"] = "failed" if bad else "ok"
+    row["message"] = bad[0].get("message") if bad else None
+    if done:
+        row["loop_time_s"] = sum(r["loop_time_s"] for r in done)
+        row["process_wall_s"] = sum(r["process_wall_s"] for r in done)
+        row["steps"] = done[0]["steps"]
+        row["atoms"] = done[0]["atoms"]
+        row["dt"] = done[0].get("dt")
+        row["ns_per_particle_step"] = row["loop_time_s"] / sum(r["steps"] * r["atoms"] for r in done) * 1e9
+        cpus = [r["cpu_use_pct"] for r in done if r.get("cpu_use_pct") is not None]
+        row["cpu_use_pct"] = min(cpus) if cpus else None
+        row["load1"] = max(r["load1"] for r in done)
+    if not bad:
+        r, th, dev = zip(*samples)
+        T, TJ = jeffery_period(th, r, "linear")
+        Ts, _ = jeffery_period(th, r, "spline")
+        row["error"] = T / TJ - 1
+        row["error_spline"] = Ts / TJ - 1
+        row["period"] = 2 * T  # a full turn (2 pi) is two half-turns
+        row["period_jeffery"] = 2 * TJ
+        row["window_ratios"] = " ".join(f"{x:.4f}" for x in r)
+        row["window_angles_deg"] = " ".join(f"{math.degrees(x):.1f}" for x in th)
+        row["max_abs_ratio_dev"] = max(dev)
+    return row
+
+
+def method_check(traj_path, centres_deg=None, gamma=0.6):
+    """The period estimate tried on a full orbit (doc/studies/ellipse_validation.py,
+    case jeffery: b/dx 5, gamma 0.6, theta0 = 0, to t = 21): the period measured
+    between theta = -pi/2 and -3 pi/2 (doubled), the integral with r(theta)
+    from every sample of t >= 2 (binned in 2.5 degrees), and the integral with
+    r from four angle windows only: centred on the short runs' window angles,
+    each as wide as the angle turned over the short runs' window (a strain
+    gamma t of 0.36)."""
+    tr = np.loadtxt(traj_path, comments="#")
+    t, W = tr[:, 0], tr[:, 3]
+    th = np.concatenate([[0.0], np.cumsum(0.5 * (W[1:] + W[:-1]) * np.diff(t))])
+    k1, k2 = np.argmax(th < -np.pi / 2), np.argmax(th < -1.5 * np.pi)
+    cross = lambda k, lv: t[k - 1] + (lv - th[k - 1]) * (t[k] - t[k - 1]) / (th[k] - th[k - 1])
+    T_meas = 2 * (cross(k2, -1.5 * np.pi) - cross(k1, -np.pi / 2))
+    late = t >= 2.0
+    r = W[late] / jeffery_omega(th[late], gamma)
+    thm = np.mod(th[late], np.pi)
+    bins = np.linspace(0, np.pi, 73)
+    idx = np.digitize(thm, bins) - 1
+    cen = [(0.5 * (bins[i] + bins[i + 1]), r[idx == i].mean()) for i in range(72) if np.any(idx == i)]
+    T_dense, TJ = jeffery_period(*zip(*cen), "linear", gamma=gamma)
+    out = dict(T_measured=T_meas, T_dense=2 * T_dense, T_J=2 * TJ)
+    strain = GAMMA * (JEFF_WINDOW[1] - JEFF_WINDOW[0])
+    if centres_deg is None:  # Jeffery's angle at the middle of the window
+        centres_deg = [th0 - math.degrees(1.5 * GAMMA * abs(jeffery_omega(math.radians(th0), 1.0)))
+                       for th0 in JEFF_ANGLES]
+    pts = []
+    for c in centres_deg:
+        c = math.radians(c) % np.pi
+        width = strain * abs(jeffery_omega(c, 1.0))
+        dd = np.angle(np.exp(2j * (thm - c))) / 2  # signed distance mod pi
+        pts.append((c, r[np.abs(dd) <= width / 2].mean()))
+    for interp in ("linear", "spline"):
+        T4, _ = jeffery_period(*zip(*pts), interp, gamma=gamma)
+        out[f"T_4windows_{interp}"] = 2 * T4
+    out["centres_deg"] = [math.degrees(c) for c, _ in pts]
+    out["ratios"] = [float(x) for _, x in pts]
+    return out
+
+
+# ---------------------------------------------------------------- charts
+
+def pareto(points):
+    """Indices of the points no other point beats in both cost and error."""
+    o = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
+    front, best = [], math.inf
+    for i in o:
+        if points[i][1] < best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+LABEL = {"baseline": "baseline", "wendland_c2": "Wendland C2, r_c 2dx", "reset1": "reset 1",
+         "reset0": "reset 0 (never)", "transport_no": "transport no", "dtfrac0.5": "dtfrac 0.5"}
+
+
+def plot(rows, problem, png, machine):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    ok = [r for r in rows if r["problem"] == problem and r["status"] == "ok" and r.get("error") is not None]
+    failed = [r for r in rows if r["problem"] == problem and r["status"] != "ok"]
+    if not ok:
+        return
+    resname = "N" if problem == "poiseuille" else "b/dx"
+    fig, axs = plt.subplots(1, 2, figsize=(11, 4.6))
+    markers = dict(zip(SETTINGS, "osD^vP"))
+    for ax, key, xlabel in ((axs[0], "loop_time_s", "wall time of the run(s) [s] (LAMMPS loop time)"),
+                            (axs[1], "ns_per_particle_step", "ns per particle per step")):
+        pts = [(float(r[key]), abs(float(r["error"]))) for r in ok]
+        seen = set()
+        nres = len({r["res"] for r in ok})
+        for r, (x, y) in zip(ok, pts):
+            st = r["setting"]
+            ax.plot(x, 100 * y, markers[st], color=f"C{list(SETTINGS).index(st)}", ms=7,
+                    mfc="none" if r["error"] < 0 else None,
+                    label=None if st in seen else LABEL[st])
+            seen.add(st)
+            if nres > 1:
+                ax.annotate(f"{resname} {r['res']}", (x, 100 * y), textcoords="offset points",
+                            xytext=(6, -3), fontsize=7)
+        f = pareto(pts)
+        ax.plot([pts[i][0] for i in f], [100 * pts[i][1] for i in f], "k-", lw=0.8, alpha=0.6,
+                drawstyle="steps-post", label="Pareto front")
+        ax.plot([pts[i][0] for i in f], [100 * pts[i][1] for i in f], "o", ms=13, mfc="none",
+                mec="k", alpha=0.5)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("|relative L2 error| [%]" if problem == "poiseuille" else "|T/T_J - 1| [%]")
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+        ax.legend(fontsize=7, loc="best")
+    title = ("steady Poiseuille flow with slip (L_up = 0.5 d), error of v_x" if problem == "poiseuille"
+             else "Jeffery orbit of a 2:1 ellipse, period from 4 windows (hollow: T < T_J)")
+    if failed:
+        title += "\nfailed: " + ", ".join(f"{r['setting']} {resname} {r['res']}" for r in failed)
+    fig.suptitle(f"{title}\n{machine}; 1 MPI rank; one run per point", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- main
+
+FIELDS = ["problem", "setting", "res", "kernel", "rcfac", "reset", "transport", "dtfrac", "status",
+          "metric", "error", "error_spline", "loop_time_s", "process_wall_s", "steps", "atoms", "dt",
+          "ns_per_particle_step", "cpu_use_pct", "load1", "Lup_measured", "Llo_measured", "period",
+          "period_jeffery", "window_angles_deg", "window_ratios", "max_abs_ratio_dev", "message"]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--problems", nargs="+", default=["poiseuille", "jeffery"],
+                    choices=["poiseuille", "jeffery"])
+    ap.add_argument("--jeffery-res", type=int, nargs="+", default=[5],
+                    help="b/dx; the first for every setting, the others for the baseline only")
+    ap.add_argument("--no-cross", action="store_true", help="Poiseuille: skip Wendland C2 at N 20, 80")
+    ap.add_argument("--work", default=str(HERE / "results" / "accuracy_cost"))
+    ap.add_argument("--csv", default=str(HERE / "results" / "accuracy_cost.csv"))
+    ap.add_argument("--figdir", default=str(ROOT / "doc" / "figures"))
+    ap.add_argument("--stop-after", default=None,
+                    help="HH:MM (UTC): start no setting after this time (the rest is left out)")
+    ap.add_argument("--deadline", default=None,
+                    help="HH:MM (UTC): start no Jeffery setting whose estimated duration (from the "
+                         "settings done so far) would end after this time")
+    ap.add_argument("--method-check", default=None, metavar="TRAJ",
+                    help="only try the period estimate on a full-orbit traj.dat (gamma 0.6) and exit")
+    ap.add_argument("--retry-failed", action="store_true")
+    ap.add_argument("--plots-only", action="store_true", help="only collect existing results")
+    ap.add_argument("--dry", action="store_true",
+                    help="check the pipeline: a few steps per run, in a scratch dir, no doc figures")
+    args = ap.parse_args()
+    from tqdm import tqdm
+    if args.method_check:
+        base = pathlib.Path(args.work) / "result" / f"{task_name('jeffery', 'baseline', 5)}.json"
+        cen = ([float(x) for x in json.loads(base.read_text())["window_angles_deg"].split()]
+               if base.exists() and json.loads(base.read_text()).get("window_angles_deg") else None)
+        res = method_check(args.method_check, cen)
+        TJ = res["T_J"]
+        for k, v in res.items():
+            if k.startswith("T_"):
+                print(f"{k:22s} {v:.3f}  ({100 * (v / TJ - 1):+.2f}% against T_J)")
+            else:
+                print(f"{k:22s} {' '.join(f'{x:.3f}' for x in v)}")
+        return
+
+    pois_tend, jeff_tend, window = POIS_TEND, JEFF_TEND, JEFF_WINDOW
+    work, csv_path, figdir = pathlib.Path(args.work), pathlib.Path(args.csv), pathlib.Path(args.figdir)
+    if args.dry:
+        pois_tend, jeff_tend, window = 0.005, 0.07, (0.03, 0.07)  # traj every 100 steps
+        work = pathlib.Path("/tmp") / "accuracy_cost_dry"
+        csv_path, figdir = work / "accuracy_cost.csv", work
+    work.mkdir(parents=True, exist_ok=True)
+    (work / "result").mkdir(exist_ok=True)
+    figdir.mkdir(parents=True, exist_ok=True)
+    machine = f"{cpu_model()}, {os.cpu_count()} cores (shared)"
+    def at(hhmm):
+        if not hhmm:
+            return None
+        hh, mm = (int(x) for x in hhmm.split(":"))
+        return datetime.datetime.utcnow().replace(hour=hh, minute=mm, second=0, microsecond=0)
+    stop, deadline = at(args.stop_after), at(args.deadline)
+    skipped = []
+
+    def estimate(setting, res):
+        """Seconds a Jeffery setting will take, from the settings done at this
+        b/dx: their process time per step, scaled by (r_c / 3 dx)^2 (pairs per
+        particle), times this setting's steps (1/dtfrac times as many)."""
+        done = [r for r in rows if r["problem"] == "jeffery" and r["res"] == res and r.get("steps")]
+        if not done:
+            return 0.0
+        per = np.mean([r["process_wall_s"] / r["steps"] / (float(r["rcfac"]) / 3) ** 2 for r in done])
+        steps = done[0]["steps"] * float(done[0]["dtfrac"]) / setting_vars(setting)["dtfrac"]
+        return per * (setting_vars(setting)["rcfac"] / 3) ** 2 * steps
+
+    todo = tasks(args.problems, args.jeffery_res, not args.no_cross)
+    nruns = sum(1 if p == "poiseuille" else len(JEFF_ANGLES) for p, _, _ in todo)
+    rows = []
+    print(f"machine: {machine}; lmp: {LMP}; {len(todo)} settings, {nruns} lmp runs (sequential)")
+    with tqdm(total=nruns, unit="run", dynamic_ncols=True) as bar:
+        for problem, setting, res in todo:
+            name = task_name(problem, setting, res)
+            rfile = work / "result" / f"{name}.json"
+            nr = 1 if problem == "poiseuille" else len(JEFF_ANGLES)
+            if rfile.exists():
+                row = json.loads(rfile.read_text())
+                if not (args.retry_failed and row["status"] != "ok"):
+                    rows.append(row)
+                    bar.update(nr)
+                    continue
+                shutil.rmtree(work / name, ignore_errors=True)
+            now = datetime.datetime.utcnow()
+            late = stop and now > stop
+            if problem == "jeffery" and deadline and not late:
+                late = now + datetime.timedelta(seconds=estimate(setting, res)) > deadline
+            if args.plots_only or late:
+                if late:
+                    skipped.append(name)
+                bar.update(nr)
+                continue
+            if problem == "poiseuille":
+                row = run_poiseuille(setting, res, work / name, pois_tend, bar)
+            else:
+                row = run_jeffery(setting, res, work / name, jeff_tend, window, bar)
+            rfile.write_text(json.dumps(row, indent=1))
+            rows.append(row)
+            err = f"{100 * row['error']:+.4f}%" if row.get("error") is not None else row.get("message")
+            tqdm.write(f"{name}: {row['status']} error {err}, loop {row.get('loop_time_s') or 0:.1f} s, "
+                       f"{row.get('ns_per_particle_step') or 0:.0f} ns/particle/step")
+
+    with open(csv_path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=FIELDS, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {csv_path}")
+    if skipped:
+        print("not run (time limit): " + ", ".join(skipped))
+    if "poiseuille" in args.problems:
+        sys.path.insert(0, str(ROOT / "doc" / "studies"))
+        from slip_resolution import transient_residual
+        print(f"poiseuille: start-up transient left at t = {pois_tend:g}: "
+              f"{100 * transient_residual(LLO, LUP, pois_tend):.1e}% (relative L2, continuum)")
+    for problem in args.problems:
+        png = figdir / f"accuracy_cost_{problem}.png"
+        plot(rows, problem, png, machine)
+        print(f"wrote {png}")
+    # the table of the doc page
+    print(f"\n{'problem':10s} {'setting':13s} {'res':>4s} {'status':6s} {'error':>10s} "
+          f"{'loop [s]':>9s} {'ns/p/step':>9s} {'cpu%':>5s}  extra")
+    for r in rows:
+        e = f"{100 * r['error']:+.4f}%" if r.get("error") is not None else "--"
+        extra = (f"Lup meas {r['Lup_measured']:.4f}" if r.get("Lup_measured") is not None else
+                 f"spline {100 * r['error_spline']:+.3f}%, r = {r['window_ratios']} at "
+                 f"{r['window_angles_deg']} deg" if r.get("error_spline") is not None else
+                 (r.get("message") or ""))
+        print(f"{r['problem']:10s} {r['setting']:13s} {r['res']:>4d} {r['status']:6s} {e:>10s} "
+              f"{r.get('loop_time_s') or float('nan'):9.1f} {r.get('ns_per_particle_step') or float('nan'):9.0f} "
+              f"{r.get('cpu_use_pct') or float('nan'):5.1f}  {extra}")
+
+
+if __name__ == "__main__":
+    main()
