@@ -70,6 +70,9 @@ SETTINGS = {
     "reset0": dict(reset=0),
     "transport_no": dict(transport="no"),
     "dtfrac0.5": dict(dtfrac=0.5),
+    # added after wendland_c2 gave 11% at every N (Poiseuille only): the same
+    # kernel with the quintic's cutoff, h = 1.5 dx, 3 wall layers
+    "wendland_c2_rc3": dict(kernel="wendland/c2", rcfac=3),
 }
 
 # the order the Jeffery settings run in (most informative first, so that a
@@ -308,6 +311,31 @@ def method_check(traj_path, centres_deg=None, gamma=0.6):
     return out
 
 
+def kernel_lattice_sums(kernel, h_over_dx, n=12):
+    """On the square lattice of spacing dx = 1 (2D, particle volume 1): the
+    density sum sum_j W(r_ij) (exact: 1) and the second moment of the
+    viscous (Morris) operator sum_j y_j^2 (-W'(r_j)/r_j) (exact: 1), for the
+    kernels of pair_style sph/tvf as its doc page gives them."""
+    h = float(h_over_dx)
+    ax = np.arange(-n, n + 1, dtype=float)
+    X, Y = np.meshgrid(ax, ax)
+    r = np.hypot(X, Y)
+    q = r / h
+    if kernel == "quintic":
+        a = 7 / (478 * np.pi * h * h)
+        f = lambda s, p: np.where(q < s, (s - q) ** p, 0.0)
+        W = a * (f(3, 5) - 6 * f(2, 5) + 15 * f(1, 5))
+        dW = -5 * a / h * (f(3, 4) - 6 * f(2, 4) + 15 * f(1, 4))
+    elif kernel == "wendland/c2":
+        a = 7 / (4 * np.pi * h * h)
+        W = np.where(q < 2, a * (1 - q / 2) ** 4 * (2 * q + 1), 0.0)
+        dW = np.where(q < 2, -5 * a / h * q * (1 - q / 2) ** 3, 0.0)
+    else:
+        raise ValueError(kernel)
+    m = r > 0
+    return float(W.sum()), float(np.sum(Y[m] ** 2 * (-dW[m] / r[m])))
+
+
 # ---------------------------------------------------------------- charts
 
 def pareto(points):
@@ -322,7 +350,8 @@ def pareto(points):
 
 
 LABEL = {"baseline": "baseline", "wendland_c2": "Wendland C2, r_c 2dx", "reset1": "reset 1",
-         "reset0": "reset 0 (never)", "transport_no": "transport no", "dtfrac0.5": "dtfrac 0.5"}
+         "reset0": "reset 0 (never)", "transport_no": "transport no", "dtfrac0.5": "dtfrac 0.5",
+         "wendland_c2_rc3": "Wendland C2, r_c 3dx"}
 
 
 def plot(rows, problem, png, machine):
@@ -335,7 +364,7 @@ def plot(rows, problem, png, machine):
         return
     resname = "N" if problem == "poiseuille" else "b/dx"
     fig, axs = plt.subplots(1, 2, figsize=(11, 4.6))
-    markers = dict(zip(SETTINGS, "osD^vP"))
+    markers = dict(zip(SETTINGS, "osD^vPX"))
     for ax, key, xlabel in ((axs[0], "loop_time_s", "wall time of the run(s) [s] (LAMMPS loop time)"),
                             (axs[1], "ns_per_particle_step", "ns per particle per step")):
         pts = [(float(r[key]), abs(float(r["error"]))) for r in ok]
@@ -491,6 +520,10 @@ def main():
         from slip_resolution import transient_residual
         print(f"poiseuille: start-up transient left at t = {pois_tend:g}: "
               f"{100 * transient_residual(LLO, LUP, pois_tend):.1e}% (relative L2, continuum)")
+        for kern, hdx in (("quintic", 1.0), ("wendland/c2", 1.0), ("wendland/c2", 1.5)):
+            rho, m2 = kernel_lattice_sums(kern, hdx)
+            print(f"lattice sums, {kern} h = {hdx:g} dx: density {rho:.4f}, viscous 2nd moment {m2:.4f}, "
+                  f"their ratio m2/rho^2 {m2 / rho ** 2:.4f} (1 = exact)")
     for problem in args.problems:
         png = figdir / f"accuracy_cost_{problem}.png"
         plot(rows, problem, png, machine)

@@ -56,17 +56,18 @@ CLOSE = 0.5            # disorder: a fluid pair closer than 0.5 dx
 CRITERIA = {
     # name: (priority for equal times, description)
     "NaN": (0, "fix sph/tvf stopped at a non-finite velocity or density, or nan/inf in the output"),
-    "lost atoms": (1, "LAMMPS stopped with 'Lost atoms' (a particle left the box)"),
-    "error": (2, "any other LAMMPS error, or the run did not reach its end time"),
-    "wall crossing": (3, "a fluid particle beyond a wall plane (fluid y < -d or y > d)"),
+    "crash": (1, "lmp killed by a signal (e.g. a segmentation fault) without a LAMMPS message"),
+    "lost atoms": (2, "LAMMPS stopped with 'Lost atoms' (a particle left the box)"),
+    "error": (3, "any other LAMMPS error, or the run did not reach its end time"),
     "overlap": (4, "ellipse-wall gap < 0 (fix rigid/ellipse outputs 10, 11)"),
-    "KE blow-up": (5, f"fluid kinetic energy > {KE_BLOWUP:g} x the scene's reference"),
-    "density": (6, f"max |rho/rho0 - 1| of the fluid > {DRHO_MAX:g} (or the scene's own bound)"),
-    "KE rise": (7, f"decaying flow: kinetic energy > {KE_RISE:g} x the exact decay"),
-    "disorder": (8, f"two fluid particles closer than {CLOSE:g} dx (clumping)"),
+    "wall crossing": (5, "a fluid particle beyond a wall plane (fluid y < -d or y > d)"),
+    "KE blow-up": (6, f"fluid kinetic energy > {KE_BLOWUP:g} x the scene's reference"),
+    "density": (7, f"max |rho/rho0 - 1| of the fluid > {DRHO_MAX:g} (or the scene's own bound)"),
+    "KE rise": (8, f"decaying flow: kinetic energy > {KE_RISE:g} x the exact decay"),
+    "disorder": (9, f"two fluid particles closer than {CLOSE:g} dx (clumping)"),
 }
 
-HARD = ("NaN", "lost atoms", "error", "wall crossing", "overlap", "KE blow-up")
+HARD = ("NaN", "crash", "lost atoms", "error", "wall crossing", "overlap", "KE blow-up")
 
 # ---------------------------------------------------------------------------
 # method variants
@@ -99,9 +100,10 @@ class Scene:
     """One deck with its variables, the reference kinetic energy ke_ref(t)
     and the geometry the criteria need."""
 
-    def __init__(self, name, label, kind, vars_, ke_ref, d=None, drho_max=DRHO_MAX,
+    def __init__(self, name, label, kind, vars_, ke_ref, d=None, dx=None, drho_max=DRHO_MAX,
                  ke_rise=False, variants=None, note=""):
         self.name, self.label, self.kind, self.vars = name, label, kind, dict(vars_)
+        self.dx = dx
         self.ke_ref, self.d, self.drho_max, self.ke_rise = ke_ref, d, drho_max, ke_rise
         self.variants = list(variants or KIND_VARIANTS[kind])
         self.note = note
@@ -131,7 +133,7 @@ def tg_scene(name, label, n=40, Re=1000.0, tend=3.0, dtfrac=1.0, **kw):
     # KE of u = (-cos 2pi x sin 2pi y, sin 2pi x cos 2pi y) on the unit box is
     # 1/4 (exactly, on the lattice); it decays as exp(-16 pi^2 t / Re)
     vars_ = dict(n=n, Re=Re, tend=tend, dtfrac=dtfrac, sample=50)
-    return Scene(name, label, "tg", vars_, lambda t: 0.25 * np.exp(-16 * np.pi ** 2 * t / Re),
+    return Scene(name, label, "tg", vars_, lambda t: 0.25 * np.exp(-16 * np.pi ** 2 * t / Re), dx=1.0 / n,
                  ke_rise=True, **kw)
 
 
@@ -185,7 +187,7 @@ def channel_scene(name, label, N=30, nu=1.0, Llo=0.0, Lup=0.0, start="rest", uma
     fmt = lambda L: "inf" if math.isinf(L) else repr(float(L))
     vars_ = dict(N=N, Lxfac=Lxfac, nu=nu, fb=fb, fby=fby, c=c, Llo=fmt(Llo), Lup=fmt(Lup),
                  uA=coef[0], uB=coef[1], uC=coef[2], tend=tend, dtfrac=dtfrac, sample=50)
-    return Scene(name, label, "channel", vars_, ke_ref, d=d, **kw)
+    return Scene(name, label, "channel", vars_, ke_ref, d=d, dx=dx, **kw)
 
 
 def crowd_scene(name, label, g=25.0, tend=1.0, **kw):
@@ -227,7 +229,7 @@ def ellipse_scene(name, label, beta=1.1, Re=1.0, Lup=0.0, Llo=0.0, res=5, tend=1
                  cfac=cfac, dtfrac=dtfrac, sample=20)
     if body_opts:
         vars_["body_opts"] = body_opts
-    return Scene(name, label, "ellipse", vars_, lambda t: ke_s + 0 * np.asarray(t), d=d, **kw)
+    return Scene(name, label, "ellipse", vars_, lambda t: ke_s + 0 * np.asarray(t), d=d, dx=dx, **kw)
 
 
 def scenes():
@@ -244,15 +246,18 @@ def scenes():
                       start="steady"),
         channel_scene("chan_slipinf_both", "channel, free slip\nboth walls (plug)", Lup=inf,
                       Llo=inf, start="plug", u0=0.5, fb=0.5),
+        crowd_scene("chan_crowd15", "channel, g = 15\ntoward the lower wall", g=15.0),
         crowd_scene("chan_crowd", "channel, g = 25\ntoward the lower wall"),
         ellipse_scene("ell_b11_slip", "ellipse beta 1.1\nL_up = 1e6 d", Lup=1e6, tend=2.0),
+        ellipse_scene("ell_b11_slip_c40", "ellipse beta 1.1\nL_up = 1e6 d, cfac 40", Lup=1e6,
+                      tend=2.0, cfac=40.0),
         ellipse_scene("ell_b11_pressed", "ellipse beta 1.1\nL_up = 100 d, force 40", Lup=100,
                       Y0=0.0, theta0=30.0, tend=1.2, body_opts="force 0 -40"),
     ]
     for f in (1.5, 2.0, 4.0):
         s.append(tg_scene(f"tg_re1000_dt{f:g}", f"Taylor-Green Re 1000\ndtfrac {f:g} (acoustic)",
                           tend=1.0, dtfrac=f))
-    for f in (1.5, 2.0, 4.0):
+    for f in (1.5, 2.0, 4.0, 8.0):
         s.append(channel_scene(f"chan_re1_dt{f:g}", f"channel Re 1\ndtfrac {f:g} (viscous)",
                                tend=0.5, dtfrac=f))
     for f in (1.5, 2.0, 4.0):
@@ -328,6 +333,9 @@ def judge(scene, rc, out, series, tend):
         m = re.search(r"Lost atoms: original (\d+) current (\d+)", out)
         fails.append(("lost atoms", t_last, f"{m.group(1)} -> {m.group(2)} atoms" if m else "lost atoms"))
     reached = re.search(r"stability: reached t = ([0-9.eE+-]+)", out)
+    if not fails and rc < 0 and "TIMEOUT" not in out:
+        sig = {-11: "SIGSEGV", -6: "SIGABRT", -9: "SIGKILL", -7: "SIGBUS"}.get(rc, f"signal {-rc}")
+        fails.append(("crash", t_last, f"lmp killed by {sig} after t = {t_last:.4g}, no LAMMPS message"))
     if not fails and (rc != 0 or not reached):
         msg = err.group(0)[:160] if err else f"return code {rc}, end time not reached"
         if "TIMEOUT" in out:
@@ -361,6 +369,10 @@ def judge(scene, rc, out, series, tend):
         if scene.ke_rise:
             first(ratio > KE_RISE, "KE rise", lambda k: f"KE/exact {ratio[k]:.4g}")
         first(crowd > 0, "disorder", lambda k: f"{int(crowd[k])} neighbour(s) closer than {CLOSE:g} dx")
+        if scene.d is not None:  # deepest fluid particle beyond a wall plane, in dx
+            dx = scene.dx
+            res["penetration_dx"] = float(max(0.0, np.nanmax(np.maximum(-scene.d - ymin,
+                                                                       ymax - scene.d)))) / dx
         half = t >= 0.5 * t_last
         res["drho_max_2nd_half"] = float(np.nanmax(drho[half])) if half.any() else float("nan")
     fails.sort(key=lambda f: (f[1], CRITERIA[f[0]][0]))
@@ -434,7 +446,7 @@ def write_csv(scs, results, path=CSV):
     path.parent.mkdir(parents=True, exist_ok=True)
     cols = ["scene", "variant", "status", "severity", "failure", "t_fail", "first_failures", "t_last",
             "tend", "dt", "drho_max", "drho_max_2nd_half", "ke_ratio_max", "crowd_max", "ymin", "ymax",
-            "gap_min", "seconds", "detail"]
+            "penetration_dx", "gap_min", "seconds", "detail"]
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
@@ -454,7 +466,8 @@ def write_csv(scs, results, path=CSV):
                             "; ".join(f"{n} t={t:.4g}" for n, t in seen.items()), f"{r['t_last']:.4g}", r["tend"],
                             f"{r['dt']:.4g}", *(f"{r.get(k, float('nan')):.4g}" for k in
                                                 ("drho_max", "drho_max_2nd_half", "ke_ratio_max",
-                                                 "crowd_max", "ymin", "ymax", "gap_min")),
+                                                 "crowd_max", "ymin", "ymax", "penetration_dx",
+                                                 "gap_min")),
                             r["seconds"], p[2] if p else ""])
 
 

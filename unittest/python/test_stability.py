@@ -12,7 +12,7 @@
    of bench/stability_map.py names them.
 """
 import importlib.util
-import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -64,8 +64,10 @@ def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, tend
     out = run_lmp(FLAGSHIP, tmp_path, {"common": ELLIPSE_COMMON, "res": 3, "beta": beta, "Re": Re,
                                         "Lup": Lup, "tend": tend, "dump": 100})
     assert "ERROR" not in out and "WARNING" not in out
+    m = re.search(r"at t=([0-9.]+) Y/d=(\S+) theta=(\S+) rad, Omega=(\S+)", out)
+    assert m and abs(float(m.group(1)) - tend) < 0.01, out[-500:]
+    assert all(np.isfinite(float(m.group(k))) for k in (2, 3, 4))
     traj = np.loadtxt(tmp_path / "traj.dat")
-    assert abs(traj[-1, 0] - tend) < 0.01 * tend
     assert np.all(np.isfinite(traj))
     assert traj[:, 7].min() > 0 and traj[:, 8].min() > 0, (traj[:, 7].min(), traj[:, 8].min())
     d = beta * A
@@ -80,3 +82,76 @@ def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, tend
 # ---------------------------------------------------------------------------
 # 2. known failures are reported, not silent
 # ---------------------------------------------------------------------------
+
+BENCH = _bench()
+
+
+def _scene(name, **changes):
+    """A scene of the stability map, with some variables changed (shorter runs)."""
+    sc = next(s for s in BENCH.scenes() if s.name == name)
+    sc.vars.update(changes)
+    return sc
+
+
+def _names(res):
+    return [f[0] for f in res["failures"]]
+
+
+def test_time_step_four_times_the_acoustic_limit_is_reported(tmp_path):
+    """Taylor-Green, Re 1000, 40 x 40, dtfrac 4 (c dt / h = 1): the kinetic
+    energy explodes within a few steps and the particles are thrown so far
+    that LAMMPS stops with 'Lost atoms' (even in the periodic box: an atom that
+    moves more than a box length in one step cannot be wrapped back) before
+    any value is non-finite.  The judge reports the blow-up and the loss."""
+    res = BENCH.run_case(_scene("tg_re1000_dt4", tend=0.1, sample=1), "base", tmp_path)
+    out = (tmp_path / "tg_re1000_dt4" / "base" / "stdout.txt").read_text()
+    assert res["rc"] != 0 and "ERROR: Lost atoms" in out
+    assert res["status"] == "unstable" and res["severity"] == "hard"
+    assert res["primary"][0] == "lost atoms"
+    assert "KE blow-up" in _names(res)
+    assert res["t_last"] < 0.05                  # within 20 steps of dt = 2.5e-3
+
+
+def test_guard_off_on_a_crowded_wall_stops_with_the_unstable_message(tmp_path):
+    """The crowded wall (g = 25 toward the lower wall) with guard 0: fix sph/tvf
+    stops at the first non-finite velocity with its message; the judge reports
+    it as NaN with the atom and step."""
+    res = BENCH.run_case(_scene("chan_crowd"), "guard0", tmp_path)
+    out = (tmp_path / "chan_crowd" / "guard0" / "stdout.txt").read_text()
+    assert "non-finite velocity or density" in out and "the run is unstable" in out
+    assert res["primary"][0] == "NaN" and "step" in res["primary"][2]
+
+
+def test_silent_failure_of_the_high_re_channel_is_caught(tmp_path):
+    """Channel at Re = U0 d / nu = 1000 started on the laminar profile, the
+    baseline method: LAMMPS runs on without any error, but by t = 4 the
+    density deviation exceeds 3% and fluid particles are inside the walls;
+    with chifac 1 (p = c^2 rho) the same run stays within every limit."""
+    base = BENCH.run_case(_scene("chan_re1000", tend=4.0), "base", tmp_path)
+    assert base["rc"] == 0 and base["reached"]
+    assert {"density", "wall crossing"} <= set(_names(base))
+    chi = BENCH.run_case(_scene("chan_re1000", tend=4.0), "chi1", tmp_path)
+    assert chi["status"] == "stable", chi["failures"]
+
+
+def test_ellipse_overlap_without_wall_interaction_shows_in_the_gap(tmp_path):
+    """beta 1.1, free slip above, the ellipse pressed onto the lower wall by a
+    force of 40 (the scene of doc/validation_ellipse.rst, b/dx = 5), wall
+    interaction off: the gap output of fix rigid/ellipse goes negative at
+    t = 1.0 (before LAMMPS loses an atom at t = 1.18); the judge reports the
+    overlap with its time."""
+    res = BENCH.run_case(_scene("ell_b11_pressed", tend=1.1), "wall_off", tmp_path)
+    assert "overlap" in _names(res), res["failures"]
+    assert res["gap_min"] < 0
+    t_overlap = next(t for n, t, _ in res["failures"] if n == "overlap")
+    assert 0.9 < t_overlap < 1.1, t_overlap
+
+
+def test_tensile_instability_without_transport_velocity_shows_as_disorder(tmp_path):
+    """Taylor-Green at Re 1000 (40 x 40): without the transport velocity two
+    fluid particles come closer than 0.5 dx by t = 0.1; with it no pair does
+    (over the whole t <= 5 of the map, and here over t <= 0.5)."""
+    off = BENCH.run_case(_scene("tg_re1000", tend=0.5), "transport_no", tmp_path)
+    assert "disorder" in _names(off) and off["crowd_max"] >= 1
+    on = BENCH.run_case(_scene("tg_re1000", tend=0.5), "base", tmp_path)
+    assert "disorder" not in _names(on) and on["crowd_max"] == 0
