@@ -15,6 +15,7 @@
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "pair_sph_tvf.h"
 #include "sph_slip_compat.h"
 #include "update.h"
@@ -91,7 +92,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
 
   fsum[0] = fsum[1] = tsum = fwall[0] = fwall[1] = twall = 0.0;
   acc[0] = acc[1] = alpha = 0.0;
-  gap[0] = gap[1] = INFINITY;
+  gap[0] = gap[1] = gapmin = INFINITY;
   mass = inertia = 0.0;
 
   time_integrate = 1;
@@ -421,6 +422,12 @@ void FixRigidEllipse::post_force(int /*vflag*/)
     tsum += tcorr;
   }
   wall_repulsion();
+  if (wallsph_on) {
+    // a contact pair needs a body particle within the cutoff of a wall
+    // particle: both lie inside their surfaces, so not before the gap is
+    // below the cutoff; the skin covers the motion until the next step
+    pair->contact_near(groupbit, gapmin < pair->cut_global + neighbor->skin);
+  }
   const double *g = hub->gravity;
   acc[0] = (fsum[0] + fwall[0] + fext[0]) / mass + (bodyforce ? g[0] : 0.0);
   acc[1] = (fsum[1] + fwall[1] + fext[1]) / mass + (bodyforce ? g[1] : 0.0);
@@ -455,6 +462,7 @@ void FixRigidEllipse::wall_repulsion()
 {
   fwall[0] = fwall[1] = twall = 0.0;
   repulsion_active = 0;
+  gapmin = INFINITY;
   const double c = cos(theta), s = sin(theta);
   // M = R diag(a^2, b^2) R^T
   const double m00 = a * a * c * c + b * b * s * s, m11 = a * a * s * s + b * b * c * c;
@@ -466,6 +474,7 @@ void FixRigidEllipse::wall_repulsion()
     const double ex = xc[0] - mn0 / len, ey = xc[1] - mn1 / len;    // closest point x_e
     const double gw = (ex - p[0]) * n[0] + (ey - p[1]) * n[1];
     if (w < 2) gap[w] = gw;
+    gapmin = MIN(gapmin, gw);
     if (!repulsion_on || gw >= drep) continue;
     const double q = (gw - drep) / drep;
     const double fr = cm / eps * q * q;

@@ -69,6 +69,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   int repulsion_on, repulsion_active;
   int wallsph_on, wallsph_active;    // body-wall SPH contact (METHOD 4.1)
   double gap[2];            // gap to the first two walls
+  double gapmin;            // smallest gap to any plane wall
   double dtv, dtf;
   int body_set;             // body-frame arrays are filled
   int restored;             // state read from a restart file: keep acc/alpha at setup

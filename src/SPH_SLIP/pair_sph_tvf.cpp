@@ -32,7 +32,7 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   comm_reverse = 3;
   pb = -1.0;
   cut_global = 0.0;
-  contact_body = contact_wall = 0;
+  contact_body = contact_wall = contact_near_bits = 0;
   for (auto &n : ncontact) n = 0;
   kernel_type = SPHKernel::QUINTIC;
 }
@@ -172,7 +172,7 @@ void PairSPHTVF::init_style()
   if (nfound > 1) error->all(FLERR, "Pair style sph/tvf allows only one fix sph/tvf");
 
   kernel.set(kernel_type, domain->dimension, cut_global);
-  contact_body = contact_wall = 0;
+  contact_body = contact_wall = contact_near_bits = 0;
   SPHSlipCompat::request_pair_half(neighbor, this, instance_me);
 }
 
@@ -192,6 +192,7 @@ void PairSPHTVF::add_contact(int bodybits, int wallbits)
 {
   contact_body |= bodybits;
   contact_wall |= wallbits;
+  contact_near_bits |= bodybits;    // until its fix knows the gaps
 }
 
 double PairSPHTVF::max_viscosity() const
@@ -221,7 +222,7 @@ void PairSPHTVF::compute(int eflag, int vflag)
 #define SPH_TVF_EVAL(K)                                                   \
   if (dim == 2) newton ? eval<K, 1, 2>(nlocal) : eval<K, 0, 2>(nlocal);   \
   else newton ? eval<K, 1, 3>(nlocal) : eval<K, 0, 3>(nlocal);            \
-  if (contact_body && contact_wall) {                                     \
+  if ((contact_body & contact_near_bits) && contact_wall) {              \
     if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal) : eval_contact<K, 0, 2>(nlocal); \
     else newton ? eval_contact<K, 1, 3>(nlocal) : eval_contact<K, 0, 3>(nlocal);          \
   }
@@ -416,7 +417,8 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_contact(int nlocal
 {
   using L = Layout<DIM>;
   int *type = atom->type, *mask = atom->mask;
-  const int either = contact_body | contact_wall;
+  const int bodies = contact_body & contact_near_bits;
+  const int either = bodies | contact_wall;
   const double cutsq_g = cut_global * cut_global;
   const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
   const int inum = list->inum;
@@ -426,13 +428,13 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_contact(int nlocal
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     if (!(mask[i] & either)) continue;
-    const int ibody = mask[i] & contact_body;
+    const int ibody = mask[i] & bodies;
     const double *ai = adata + (bigint) i * L::SIZE;
     const double rho_i = ai[L::RHO], p_i = ai[L::P], vol_i = fabs(ai[L::VOL]);
     const int *jlist = firstneigh[i];
     for (int jj = 0; jj < numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      if (!(ibody ? (mask[j] & contact_wall) : (mask[j] & contact_body))) continue;
+      if (!(ibody ? (mask[j] & contact_wall) : (mask[j] & bodies))) continue;
       const double *aj = adata + (bigint) j * L::SIZE;
       double d[DIM], rsq = 0.0;
       for (int k = 0; k < DIM; k++) {
@@ -461,7 +463,7 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_contact(int nlocal
       if (evflag)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
                      d[1], DIM == 3 ? d[DIM - 1] : 0.0);
-      const int bodybits = ibody ? ibody : (mask[j] & contact_body);
+      const int bodybits = ibody ? ibody : (mask[j] & bodies);
       int ig = 0;
       while (!((bodybits >> ig) & 1)) ig++;
       ncontact[ig]++;

@@ -60,6 +60,9 @@ class PairSPHTVF : public Pair {
   // fluid (pressure and viscous terms). The fixes that own the groups set
   // the masks in their init(); init_style() clears them.
   void add_contact(int bodybits, int wallbits);
+  // a body's fix says each step whether it is near enough a wall for a
+  // contact pair (gap < cutoff + skin); the contact pass skips far bodies
+  void contact_near(int bodybits, int near) { contact_near_bits = near ? (contact_near_bits | bodybits) : (contact_near_bits & ~bodybits); }
   // contact pairs of the body group igroup this rank evaluated in the last compute
   bigint contacts(int igroup) const { return ncontact[igroup]; }
   double **bgforce;    // background-pressure force per atom (local+ghost)
@@ -79,7 +82,7 @@ class PairSPHTVF : public Pair {
   double *rhosum;
   int comm_mode;
   FixSPHTVF *fix_tvf;
-  int contact_body, contact_wall;
+  int contact_body, contact_wall, contact_near_bits;
   bigint ncontact[32];    // per group index (LAMMPS has at most 32 groups)
 
   // per-atom values the pair loop reads, gathered once per step into one
