@@ -6,8 +6,9 @@
    wall interaction, automatic time step) at coarse resolution (b/dx = 3),
    short runs, across the paper's range: beta 1.1, 1.4, 2.0 at Re 1 and 10,
    and a case with a large slip length on the upper wall.  No error, finite
-   output, fluid density within 3% of rho0, the fluid between the walls and
-   the ellipse off both walls.
+   output, the fluid between the walls, the ellipse off both walls, and the
+   fluid density within 3% of rho0 (except beta 1.1 at Re 1, where the
+   measured excess is asserted instead; see DENSITY_EXCEEDED).
 2. Known failures stop with a message or show in the output, and the judge
    of bench/stability_map.py names them.
 """
@@ -32,7 +33,7 @@ def _bench():
     return mod
 
 
-def _dump_frames(path):  # noqa: D401
+def _dump_frames(path):
     """(step, array[id type x y vx vy rho]) of every frame of flow.dump."""
     lines = path.read_text().splitlines()
     frames, i = [], 0
@@ -50,11 +51,12 @@ def _dump_frames(path):  # noqa: D401
 # 1. the default method across the paper's range, coarse and short
 # ---------------------------------------------------------------------------
 
-# (beta, Re, Lup/d, cfac, tend).  tend: about one viscous time d^2/nu at
-# Re 1 (1 to 2.5 d^2/nu) and the same number of steps at Re 10 (c = 10 U0 is
-# ten times larger, so is the acoustic limit of dt).  The slip case has
-# cfac 40: METHOD.md asks for c ~ 10 U_max, and free slip on the upper wall
-# raises the largest velocity of the undisturbed profile from U0 to 4 U0.
+# (beta, Re, Lup/d, cfac, tend).  tend: at Re 1, t = 1 is 1 to 3.3 viscous
+# times d^2/nu (d = beta a); at Re 10 the acoustic limit of dt is 10 times
+# smaller (c = 10 U0) and t = 0.2 takes about as many steps (~1000).  The
+# slip case has cfac 40: METHOD.md asks for c ~ 10 U_max, and free slip on
+# the upper wall raises the largest velocity of the undisturbed profile
+# from U0 to 4 U0 (with the default cfac 10 it reached 3.3%, measured).
 RANGE = [
     (1.1, 1, 0.0, 10, 1.0), (1.4, 1, 0.0, 10, 1.0), (2.0, 1, 0.0, 10, 1.0),
     (1.1, 10, 0.0, 10, 0.2), (1.4, 10, 0.0, 10, 0.2), (2.0, 10, 0.0, 10, 0.2),
@@ -62,7 +64,7 @@ RANGE = [
 ]
 # Measured (res 3, tend 2): at beta 1.1, Re 1 the fluid in the 2.4 dx gap
 # between the ellipse and the upper wall is compressed and expanded by the
-# lubrication pressure, |rho/rho0 - 1| = 3.5% at t = 0.31, 6.6% at t = 1,
+# lubrication pressure, |rho/rho0 - 1| = 3.5% at t = 0.31, 6.7% at t = 1.0,
 # 9.4% at t = 1.3.  At Re 10 (c = 100 instead of 10, viscous pressure only
 # 10 x larger) it stays below 3%.  So c = 10 U0 is not enough to keep this
 # case weakly compressible; the map (doc/stability.rst) has the numbers.
