@@ -363,10 +363,12 @@ def plot(rows, problem, png, machine):
     if not ok:
         return
     resname = "N" if problem == "poiseuille" else "b/dx"
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig, axs = plt.subplots(1, 3, figsize=(15, 4.8))
     markers = dict(zip(SETTINGS, "osD^vPX"))
     for ax, key, xlabel in ((axs[0], "loop_time_s", "wall time of the run(s) [s] (LAMMPS loop time)"),
-                            (axs[1], "ns_per_particle_step", "ns per particle per step")):
+                            (axs[1], "ns_per_particle_step", "ns per particle per step (wall)"),
+                            (axs[2], "cpu_ns_per_particle_step",
+                             "CPU ns per particle per step (wall x LAMMPS' % CPU use)")):
         pts = [(float(r[key]), abs(float(r["error"]))) for r in ok]
         seen = set()
         nres = len({r["res"] for r in ok})
@@ -402,9 +404,23 @@ def plot(rows, problem, png, machine):
 
 # ---------------------------------------------------------------- main
 
+def cpu_ns(row, work):
+    """ns per particle per step of CPU time: each run's loop time times
+    LAMMPS' "% CPU use" (CPU time / wall time of the loop), over sum(S A).
+    On a shared machine this is less disturbed by the other jobs than the
+    wall time."""
+    d = work / task_name(row["problem"], row["setting"], row["res"])
+    recs = [json.loads(f.read_text()) for f in sorted(d.glob("**/run.json"))]
+    recs = [r for r in recs if r.get("steps") and r.get("cpu_use_pct") is not None]
+    if not recs:
+        return None
+    return (sum(r["loop_time_s"] * r["cpu_use_pct"] / 100 for r in recs)
+            / sum(r["steps"] * r["atoms"] for r in recs) * 1e9)
+
+
 FIELDS = ["problem", "setting", "res", "kernel", "rcfac", "reset", "transport", "dtfrac", "status",
           "metric", "error", "error_spline", "loop_time_s", "process_wall_s", "steps", "atoms", "dt",
-          "ns_per_particle_step", "cpu_use_pct", "load1", "Lup_measured", "Llo_measured", "period",
+          "ns_per_particle_step", "cpu_ns_per_particle_step", "cpu_use_pct", "load1", "Lup_measured", "Llo_measured", "period",
           "period_jeffery", "window_angles_deg", "window_ratios", "max_abs_ratio_dev", "message"]
 
 
@@ -508,6 +524,8 @@ def main():
             tqdm.write(f"{name}: {row['status']} error {err}, loop {row.get('loop_time_s') or 0:.1f} s, "
                        f"{row.get('ns_per_particle_step') or 0:.0f} ns/particle/step")
 
+    for r in rows:
+        r["cpu_ns_per_particle_step"] = cpu_ns(r, work)
     with open(csv_path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS, extrasaction="ignore")
         w.writeheader()
@@ -530,7 +548,7 @@ def main():
         print(f"wrote {png}")
     # the table of the doc page
     print(f"\n{'problem':10s} {'setting':13s} {'res':>4s} {'status':6s} {'error':>10s} "
-          f"{'loop [s]':>9s} {'ns/p/step':>9s} {'cpu%':>5s}  extra")
+          f"{'loop [s]':>9s} {'ns/p/step':>9s} {'cpu ns':>7s} {'cpu%':>5s}  extra")
     for r in rows:
         e = f"{100 * r['error']:+.4f}%" if r.get("error") is not None else "--"
         extra = (f"Lup meas {r['Lup_measured']:.4f}" if r.get("Lup_measured") is not None else
@@ -539,6 +557,7 @@ def main():
                  (r.get("message") or ""))
         print(f"{r['problem']:10s} {r['setting']:13s} {r['res']:>4d} {r['status']:6s} {e:>10s} "
               f"{r.get('loop_time_s') or float('nan'):9.1f} {r.get('ns_per_particle_step') or float('nan'):9.0f} "
+              f"{r.get('cpu_ns_per_particle_step') or float('nan'):7.0f} "
               f"{r.get('cpu_use_pct') or float('nan'):5.1f}  {extra}")
 
 

@@ -27,7 +27,6 @@ import os
 import pathlib
 import re
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -274,6 +273,17 @@ def _key(vars_):
     return hashlib.sha1(json.dumps(vars_, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
+def lammps_build():
+    """sha1 (12 digits) and modification time of the liblammps that lmp uses,
+    so that every result names the build it was run with."""
+    lib = pathlib.Path(LMP).resolve().parent / "liblammps.so"
+    if not lib.exists():
+        return "unknown"
+    lib = lib.resolve()
+    h = hashlib.sha1(lib.read_bytes()).hexdigest()[:12]
+    return f"{h} {time.strftime('%Y-%m-%d %H:%M:%S', time.gmtime(lib.stat().st_mtime))} UTC"
+
+
 def run_lmp(deck, vars_, wd, timeout=600):
     """One lmp process, 1 MPI rank, in wd; returns (returncode, stdout, seconds)."""
     cmd = [LMP, "-in", str(deck), "-log", "log.lammps", "-echo", "none"]
@@ -286,7 +296,10 @@ def run_lmp(deck, vars_, wd, timeout=600):
         res = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, timeout=timeout, env=env)
         rc, out = res.returncode, res.stdout + res.stderr
     except subprocess.TimeoutExpired as err:
-        rc, out = -9, (err.stdout or b"").decode(errors="replace") + f"\nTIMEOUT after {timeout} s\n"
+        o = err.stdout or ""
+        if isinstance(o, bytes):
+            o = o.decode(errors="replace")
+        rc, out = -9, o + f"\nTIMEOUT after {timeout} s\n"
     return rc, out, time.time() - t0
 
 
@@ -403,6 +416,7 @@ def collect(scene, variant, work=WORK):
                 float(old["tend"]))
     for k in ("scene", "variant", "key", "rc", "seconds", "vars"):
         res[k] = old[k]
+    res["build"] = old.get("build", "unknown")
     return res
 
 
@@ -419,11 +433,12 @@ def run_case(scene, variant, work=WORK, force=False, timeout=600):
     wd.mkdir(parents=True, exist_ok=True)
     for f in ("series.dat", "log.lammps"):
         (wd / f).unlink(missing_ok=True)
+    build = lammps_build()
     rc, out, sec = run_lmp(scene.deck, vars_, wd, timeout)
     (wd / "stdout.txt").write_text(out)
     res = judge(scene, rc, out, load_series(wd / "series.dat"), float(vars_["tend"]))
     res.update(scene=scene.name, variant=variant, key=key, rc=rc, seconds=round(sec, 1),
-               vars={k: str(v) for k, v in vars_.items()})
+               vars={k: str(v) for k, v in vars_.items()}, build=build)
     rfile.write_text(json.dumps(res, indent=1, default=float))
     return res
 
@@ -446,7 +461,7 @@ def write_csv(scs, results, path=CSV):
     path.parent.mkdir(parents=True, exist_ok=True)
     cols = ["scene", "variant", "status", "severity", "failure", "t_fail", "first_failures", "t_last",
             "tend", "dt", "drho_max", "drho_max_2nd_half", "ke_ratio_max", "crowd_max", "ymin", "ymax",
-            "penetration_dx", "gap_min", "seconds", "detail"]
+            "penetration_dx", "gap_min", "seconds", "build", "detail"]
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
@@ -468,7 +483,7 @@ def write_csv(scs, results, path=CSV):
                                                 ("drho_max", "drho_max_2nd_half", "ke_ratio_max",
                                                  "crowd_max", "ymin", "ymax", "penetration_dx",
                                                  "gap_min")),
-                            r["seconds"], p[2] if p else ""])
+                            r["seconds"], r["build"], p[2] if p else ""])
 
 
 def plot(scs, results, path=FIGURE):
