@@ -55,6 +55,7 @@ CLOSE = 0.5            # disorder: a fluid pair closer than 0.5 dx
 CRITERIA = {
     # name: (priority for equal times, description)
     "NaN": (0, "fix sph/tvf stopped at a non-finite velocity or density, or nan/inf in the output"),
+    "drift": (0, "fix sph/tvf stopped a particle that would drift beyond the kernel support in one step"),
     "crash": (1, "lmp killed by a signal (e.g. a segmentation fault) without a LAMMPS message"),
     "lost atoms": (2, "LAMMPS stopped with 'Lost atoms' (a particle left the box)"),
     "error": (3, "any other LAMMPS error, or the run did not reach its end time"),
@@ -66,7 +67,7 @@ CRITERIA = {
     "disorder": (9, f"two fluid particles closer than {CLOSE:g} dx (clumping)"),
 }
 
-HARD = ("NaN", "crash", "lost atoms", "error", "wall crossing", "overlap", "KE blow-up")
+HARD = ("NaN", "drift", "crash", "lost atoms", "error", "wall crossing", "overlap", "KE blow-up")
 
 # ---------------------------------------------------------------------------
 # method variants
@@ -337,6 +338,11 @@ def judge(scene, rc, out, series, tend):
         tf = step * dt if step is not None and math.isfinite(dt) else t_last
         fails.append(("NaN", tf, f"fix sph/tvf: atom {m.group(1)} non-finite at step {step}"
                       if m else "fix sph/tvf: non-finite velocity or density"))
+    m = re.search(r"atom (\d+) would drift ([0-9.eE+-]+) kernel supports in one step at step (\d+)", out)
+    if m:
+        step = int(m.group(3))
+        fails.append(("drift", step * dt if math.isfinite(dt) else t_last,
+                      f"fix sph/tvf: atom {m.group(1)} would drift {m.group(2)} r_c at step {step}"))
     if len(series) and not np.all(np.isfinite(series[:, :6])):
         k = int(np.flatnonzero(~np.all(np.isfinite(series[:, :6]), axis=1))[0])
         fails.append(("NaN", float(t[k]), "nan/inf in the sampled output"))

@@ -201,6 +201,12 @@ void FixSPHTVF::initial_integrate(int /*vflag*/)
   int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
+  // a drift beyond the kernel support in one step (Mach > 12 at the
+  // acoustic limit) is a run that has blown up: stop it here, before the
+  // particle crosses walls or leaves the box (LAMMPS' lost-atoms error, or a
+  // crash in its binning); the velocities may still be finite
+  const double maxdrift = pair->kernel.cut;
+  const double maxdrift2 = maxdrift * maxdrift;
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -217,6 +223,8 @@ void FixSPHTVF::initial_integrate(int /*vflag*/)
       vaux[i][1] = v[i][1];
       vaux[i][2] = v[i][2];
     }
+    const double drift2 = dtv * dtv * (vaux[i][0] * vaux[i][0] + vaux[i][1] * vaux[i][1] + vaux[i][2] * vaux[i][2]);
+    if (!(drift2 < maxdrift2)) unstable(i, sqrt(drift2) / maxdrift);
     x[i][0] += dtv * vaux[i][0];
     x[i][1] += dtv * vaux[i][1];
     x[i][2] += dtv * vaux[i][2];
@@ -301,12 +309,16 @@ void FixSPHTVF::final_integrate()
 
 // one rank found it: print and flush before the abort (lmp's abort path
 // loses buffered output)
-void FixSPHTVF::unstable(int i)
+void FixSPHTVF::unstable(int i, double drift)
 {
+  const std::string what =
+      drift > 0.0 && std::isfinite(drift)
+          ? fmt::format("would drift {:.3g} kernel supports in one step", drift)
+          : std::string("has a non-finite velocity or density");
   const std::string msg = fmt::format(
-      "Fix sph/tvf: atom {} has a non-finite velocity or density at step {}: the run is "
-      "unstable (time step, sound speed, body force or boundary guard)",
-      atom->tag[i], update->ntimestep);
+      "Fix sph/tvf: atom {} {} at step {}: the run is unstable (time step, sound speed, body "
+      "force or boundary guard)",
+      atom->tag[i], what, update->ntimestep);
   if (screen) fprintf(screen, "ERROR on proc %d: %s\n", comm->me, msg.c_str()), fflush(screen);
   if (logfile) fprintf(logfile, "ERROR on proc %d: %s\n", comm->me, msg.c_str()), fflush(logfile);
   error->one(FLERR, msg);

@@ -76,7 +76,7 @@ class FixSPHTVF : public Fix {
   std::vector<FixSPHSlip *> boundaries;
 
   void save_kick();
-  void unstable(int);
+  void unstable(int, double drift = 0.0);
   void update_boundaries();
   double auto_timestep();
 };

@@ -120,16 +120,17 @@ def _names(res):
 
 def test_time_step_four_times_the_acoustic_limit_is_reported(tmp_path):
     """Taylor-Green, Re 1000, 40 x 40, dtfrac 4 (c dt / h = 1): the kinetic
-    energy explodes within a few steps and the particles are thrown so far
-    that LAMMPS stops with 'Lost atoms' (even in the periodic box: an atom that
-    moves more than a box length in one step cannot be wrapped back) before
-    any value is non-finite.  The judge reports the blow-up and the loss."""
+    energy explodes within a few steps while every value is still finite.
+    fix sph/tvf stops the run at the first particle that would drift beyond
+    the kernel support in one step, with its message (before that check the
+    particles were thrown out of the box: LAMMPS' 'Lost atoms', or a crash
+    in its binning). The judge reports the drift."""
     res = BENCH.run_case(_scene("tg_re1000_dt4", tend=0.1, sample=1), "base", tmp_path)
     out = (tmp_path / "tg_re1000_dt4" / "base" / "stdout.txt").read_text()
-    assert res["rc"] != 0 and "ERROR: Lost atoms" in out
+    assert res["rc"] != 0 and "kernel supports in one step" in out and "the run is unstable" in out
+    assert "Lost atoms" not in out
     assert res["status"] == "unstable" and res["severity"] == "hard"
-    assert res["primary"][0] == "lost atoms"
-    assert "KE blow-up" in _names(res)
+    assert res["primary"][0] == "drift"
     assert res["t_last"] < 0.05                  # within 20 steps of dt = 2.5e-3
 
 
