@@ -382,6 +382,8 @@ def plot(rows, problem, png, machine):
                 ax.annotate(f"{resname} {r['res']}", (x, 100 * y), textcoords="offset points",
                             xytext=(6, -3), fontsize=7)
         f = pareto(pts)
+        print(f"Pareto front, {problem}, {key}: " + "; ".join(
+            f"{ok[i]['setting']} {resname} {ok[i]['res']} ({pts[i][0]:.3g}, {100 * pts[i][1]:.4g}%)" for i in f))
         ax.plot([pts[i][0] for i in f], [100 * pts[i][1] for i in f], "k-", lw=0.8, alpha=0.6,
                 drawstyle="steps-post", label="Pareto front")
         ax.plot([pts[i][0] for i in f], [100 * pts[i][1] for i in f], "o", ms=13, mfc="none",
