@@ -370,27 +370,23 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
       // fluid-fluid pairs, the most, skip it (a branch: measured faster
       // than selecting by arithmetic)
       const int fluid_j = aj[L::VOL] > 0.0;
+      double dri_add, drj_add;
       if (fluid_i && fluid_j) {
-        dri += vol_j * (rho_i * vce + dd);
-        if (NEWTON || j < nlocal) {
-          double *accj = acc + (bigint) j * L::ASIZE;
-          for (int k = 0; k < DIM; k++) {
-            accj[L::F + k] -= F[k];
-            accj[L::FB + k] -= sb * d[k];
-          }
-          accj[L::DRHO] += vol_i * (rho_j * vce - dd);
-        }
+        dri_add = vol_j * (rho_i * vce + dd);
+        drj_add = vol_i * (rho_j * vce - dd);
       } else {
         const double tq = DIM == 2 ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
-        dri += fluid_i ? vol_j * (rho_i * vce + dd) : tq;
-        if (NEWTON || j < nlocal) {
-          double *accj = acc + (bigint) j * L::ASIZE;
-          for (int k = 0; k < DIM; k++) {
-            accj[L::F + k] -= F[k];
-            accj[L::FB + k] -= sb * d[k];
-          }
-          accj[L::DRHO] += fluid_j ? vol_i * (rho_j * vce - dd) : tq;
+        dri_add = fluid_i ? vol_j * (rho_i * vce + dd) : tq;
+        drj_add = fluid_j ? vol_i * (rho_j * vce - dd) : tq;
+      }
+      dri += dri_add;
+      if (NEWTON || j < nlocal) {
+        double *accj = acc + (bigint) j * L::ASIZE;
+        for (int k = 0; k < DIM; k++) {
+          accj[L::F + k] -= F[k];
+          accj[L::FB + k] -= sb * d[k];
         }
+        accj[L::DRHO] += drj_add;
       }
       if (evflag)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
