@@ -1,8 +1,10 @@
-"""Command line: python3 -m sph_slip {run,sweep,list,classify,table,plot,analyze} ..."""
+"""Command line: python3 -m sph_slip {run,sweep,list,classify,table,plot,analyze,levels} ..."""
 import argparse
 import json
 import pathlib
 import sys
+
+from . import levels
 
 
 def _value(s):
@@ -38,6 +40,10 @@ def main(argv=None):
     r.add_argument("--steady", nargs=2, type=float, metavar=("WINDOW", "TOL"),
                    help="stop at steady state: the body statistics over the last two windows "
                         "of WINDOW time units agree within TOL (tend stays the time limit)")
+    r.add_argument("--level", choices=("coarse", "standard", "paper"),
+                   help="accuracy level: picks res and dtfrac (python3 -m sph_slip levels)")
+    r.add_argument("--accuracy", type=float, metavar="ERR",
+                   help="target error (e.g. 0.01): the cheapest level measured to reach it")
 
     s = sub.add_parser("sweep", help="run or resume a sweep described by a TOML config")
     s.add_argument("config")
@@ -77,6 +83,8 @@ def main(argv=None):
     pl.add_argument("--series", help="equilibrium: one line per value of this parameter "
                     "(default: --y)")
 
+    sub.add_parser("levels", help="the accuracy levels: res, dtfrac and measured errors")
+
     an = sub.add_parser("analyze", help="profile L2 error and surface pressure extremes of a "
                         "dump (prints JSON)")
     an.add_argument("dump")
@@ -90,7 +98,16 @@ def main(argv=None):
     if a.cmd == "run":
         from .runner import run_case
         steady = dict(window=a.steady[0], tol=a.steady[1]) if a.steady else None
-        res = run_case(_params(a.param), a.outdir, use_mpi=a.mpi, steady=steady)
+        params = _params(a.param)
+        if a.level:
+            params["level"] = a.level
+        if a.accuracy is not None:
+            params["accuracy"] = a.accuracy
+        try:
+            params = levels.resolve(params)
+        except ValueError as e:
+            raise SystemExit(f"ERROR: run: {e}")
+        res = run_case(params, a.outdir, use_mpi=a.mpi, steady=steady)
         if res.get("classification"):
             print(json.dumps({k: res[k] for k in ("case", "status", "stop", "wall_time")}
                              | {"motion": res["classification"]["motion"]}))
@@ -148,6 +165,13 @@ def main(argv=None):
         else:
             out = plots.equilibrium_figure(inp[0], x=a.x, out=a.out, series=a.series or a.y)
         print(out)
+        return 0
+    if a.cmd == "levels":
+        def pct(v):
+            return "-" if v is None else f"{100 * v:.2f}%"
+        print("# level res dtfrac jeffery_period_error channel_Yd_error(of d)")
+        for name, res, dtfrac, ej, ec, est in levels.table():
+            print(name, res, dtfrac, pct(ej), pct(ec), "(estimated)" if est else "")
         return 0
     if a.cmd == "analyze":
         from . import analysis

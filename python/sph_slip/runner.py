@@ -26,6 +26,8 @@ import platform
 import subprocess
 import time
 
+from . import levels
+
 ROOT = pathlib.Path(os.environ.get("SPH_SLIP_ROOT", pathlib.Path(__file__).resolve().parents[2]))
 DECK = ROOT / "examples" / "ellipse" / "in.ellipse"
 COMMON = ROOT / "examples" / "common" / "ellipse_channel.lmp"
@@ -154,6 +156,7 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
     from lammps import lammps
     from .classify import classify_traj
 
+    params = levels.resolve(params)    # level / accuracy -> res, dtfrac
     bad = RESERVED & set(params)
     if bad:
         raise ValueError(f"parameters set by the runner itself: {sorted(bad)}")

@@ -21,6 +21,10 @@ Config (TOML, read with the standard library's tomllib)::
     beta = 1.4
     zip = { Lup = [0.1, 0.2], Llo = [0.1, 0.2] }   # zipped, not crossed
 
+A case may give ``level = "coarse" | "standard" | "paper"`` or a target
+error ``accuracy = 0.01`` instead of res: sph_slip.levels picks res and
+dtfrac from the accuracy-cost chart.
+
 ``zip`` may be one table or an array of tables; the lists inside one table
 have equal lengths and vary together (e.g. L_up = L_lo, or (X0, Y0, theta0)
 starts). Without [[grid]] the [defaults] alone form one block. Identical
@@ -33,7 +37,7 @@ import pathlib
 import sys
 import tomllib
 
-from . import runner
+from . import levels, runner
 
 
 def _as_list(v):
@@ -81,6 +85,7 @@ def expand(config):
             bz = b["zip"]
             merged["zip"] = ([dz] if isinstance(dz, dict) else dz) + ([bz] if isinstance(bz, dict) else bz)
         for c in expand_block(merged):
+            c = levels.resolve(c)    # level / accuracy -> res, dtfrac
             key = runner.case_id(c)
             if key not in seen:
                 seen.add(key)
