@@ -68,3 +68,12 @@ def test_sweep_config_with_levels_expands_to_resolutions():
     cases = sweep.expand(cfg)
     assert sorted((c["beta"], c["res"]) for c in cases) == [(1.4, 5), (1.4, 20), (2.0, 5), (2.0, 20)]
     assert all(c["dtfrac"] == 1.0 for c in cases)
+
+
+def test_a_level_reaches_lammps_as_its_resolution(tmp_path):
+    from sph_slip import runner
+    res = runner.run_case({"level": "coarse", "tend": 0.1}, tmp_path / "case")
+    assert res["params"]["res"] == levels.LEVELS["coarse"]["res"]
+    import json
+    scene = json.loads((tmp_path / "case" / "scene.json").read_text())
+    assert scene["b"] / scene["dx"] == pytest.approx(levels.LEVELS["coarse"]["res"], rel=1e-12)
