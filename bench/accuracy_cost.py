@@ -18,6 +18,17 @@ Problems
               90 and 135 degrees, b/dx = 5. The period is estimated from the
               four windows t in [1, 2] (see jeffery_period below); error =
               T/T_J - 1. Cost = the four runs together.
+  channel     a 2:1 ellipse in the confined channel, no slip, beta 2, Re 10
+              (examples/ellipse/in.ellipse), tumbling: the equilibrium Y/d
+              (time mean over whole half-turns once the drift from the start
+              has stopped, channel_analysis) at b/dx = 4, 5, 7 (10 with
+              --channel-res 4 5 7 10). The coarsest level runs from the
+              deck's start (Y0 = 0.2 d) to t = 40; each finer one starts at
+              the Y/d of the level before it (b/dx 10: the linear
+              extrapolation in h of the two before it) and runs to
+              CH_TEND[res]. Error =
+              Y/d - Y_inf/d, Y_inf from Richardson extrapolation through the
+              three finest levels (richardson; the observed order is printed).
 
 Cost: LAMMPS' "Loop time" of the timed run (the wall time of the time
 stepping, summed over the four runs of a Jeffery setting) and ns per particle
@@ -28,8 +39,8 @@ result/<problem>_<setting>.json under --work; existing ones are not re-run
 (--retry-failed re-runs failed settings). Runs are sequential, one MPI rank.
 
     source build/env.sh
-    /usr/bin/python3 bench/accuracy_cost.py [--problems poiseuille jeffery]
-        [--jeffery-res 5 10] [--stop-after 20:20] [--plots-only]
+    /usr/bin/python3 bench/accuracy_cost.py [--problems poiseuille jeffery channel]
+        [--jeffery-res 5 10] [--channel-res 4 5 7 10] [--stop-after 20:20] [--plots-only]
     /usr/bin/python3 bench/accuracy_cost.py --dry   # a few steps per run, in a scratch dir
 
 Writes bench/results/accuracy_cost.csv and doc/figures/accuracy_cost_<problem>.png.
@@ -37,6 +48,7 @@ Writes bench/results/accuracy_cost.csv and doc/figures/accuracy_cost_<problem>.p
 import argparse
 import csv
 import datetime
+import itertools
 import json
 import math
 import os
@@ -88,7 +100,7 @@ JEFF_ANGLES = (0.0, 45.0, 90.0, 135.0)
 JEFF_TEND, JEFF_WINDOW = 2.0, (1.0, 2.0)
 
 
-def tasks(problems, jeffery_res, cross_kernel=True):
+def tasks(problems, jeffery_res, cross_kernel=True, channel_res=(4, 5, 7)):
     """(problem, setting, resolution) in the order they run: the cheap
     Poiseuille matrix first, then the Jeffery settings (baseline first, the
     doubled-cost dtfrac 0.5 last, JEFF_ORDER), then the finer Jeffery resolution."""
@@ -102,6 +114,8 @@ def tasks(problems, jeffery_res, cross_kernel=True):
         for res in jeffery_res:
             names = JEFF_ORDER if res == jeffery_res[0] else ["baseline"]
             out += [("jeffery", s, res) for s in names]
+    if "channel" in problems:
+        out += [("channel", "baseline", res) for res in sorted(channel_res)]
     return out
 
 
@@ -336,6 +350,178 @@ def kernel_lattice_sums(kernel, h_over_dx, n=12):
     return float(W.sum()), float(np.sum(Y[m] ** 2 * (-dW[m] / r[m])))
 
 
+# ---------------------------------------------------------------- problem (c)
+# the ellipse in the confined channel (examples/ellipse/in.ellipse): no-slip,
+# beta 2, Re 10, alpha 2, tumbling; quantity: the equilibrium Y/d
+ELLIPSE_DECK = ROOT / "examples" / "ellipse" / "in.ellipse"
+CH = dict(beta=2.0, Re=10.0, alpha=2.0, Lup=0.0, Llo=0.0, Le=0.0)
+CH_START = dict(X0=2.0, Y0=0.2, theta0=0.0)   # the deck's default start, for the coarsest level
+# run length and the start of the averaging window per b/dx. The coarsest
+# level runs from CH_START; its mean Y/d had stopped rising by t = 12. A
+# finer level starts at the Y/d of the level before it (fluid at rest, as
+# always) and averages from t = 4 (2 time units of channel start-up, 2 more
+# to settle). The lengths are what the time budget allowed (cost ~ res^3).
+CH_TEND = {4: 40.0, 5: 20.0, 7: 18.0, 10: 11.0}
+CH_TAVG = {4: 12.0, 10: 3.0}   # b/dx 10: the shortest run, averaged from t = 3
+CH_TAVG_FINE = 4.0
+# levels started at the linear extrapolation in h of the two levels before
+# them instead of the last level's Y/d (b/dx 7 had drifted up from the Y/d
+# of b/dx 5 through its whole run)
+CH_START_EXTRAP = {10}
+CH_BLOCK = 2              # half-turns per block (two: successive half-turns alternate)
+
+
+def channel_analysis(traj, tavg, block=CH_BLOCK):
+    """Whole half-turns of a tumbling ellipse from traj.dat of in.ellipse.
+
+    The body is symmetric under a rotation by pi, so its motion repeats
+    every half-turn: half-turn k runs between the times where the
+    (unwrapped) theta crosses k pi and (k+1) pi. The whole half-turns that
+    start at t >= tavg are averaged, an even number of them (the first one
+    is dropped if their number is odd), i.e. whole turns: successive
+    half-turns alternate slightly. m_k is the time mean of Y/d over
+    half-turn k (trapezoidal, the ends interpolated), and y_eq the time mean
+    over all of them together. drift = the mean of the second half of the half-turns
+    minus that of the first half; y_sem = the standard deviation of the
+    block means (`block` half-turns each) over sqrt(number of blocks)."""
+    d = np.loadtxt(traj, comments="#", ndmin=2)
+    keep = np.concatenate([[True], np.diff(d[:, 0]) > 0])
+    d = d[keep]
+    t, y, th = d[:, 0], d[:, 2], d[:, 3]
+    out = dict(t_reached=float(t[-1]), t_avg=tavg, y_eq=None, half_period=None, drift=None,
+               y_sem=None, y_amplitude=None, half_turns=0, half_means=[])
+    if len(t) < 10:
+        return out
+    sgn = 1.0 if th[-1] >= th[0] else -1.0
+    s = sgn * th
+    k0, k1 = math.ceil(s[0] / math.pi), math.floor(s[-1] / math.pi)
+    tc = np.array([np.interp(k * math.pi, s, t) for k in range(k0, k1 + 1)]) if k1 >= k0 else np.array([])
+    tc = tc[tc >= tavg]
+    if len(tc) >= 2 and (len(tc) - 1) % 2:
+        tc = tc[1:]
+    means = []
+    for ta, tb in zip(tc[:-1], tc[1:]):
+        m = (t > ta) & (t < tb)
+        tt = np.concatenate([[ta], t[m], [tb]])
+        yy = np.concatenate([[np.interp(ta, t, y)], y[m], [np.interp(tb, t, y)]])
+        means.append(float(np.sum(0.5 * (yy[1:] + yy[:-1]) * np.diff(tt)) / (tb - ta)))
+    n = len(means)
+    out["half_turns"] = n
+    out["half_means"] = [round(x, 6) for x in means]
+    if n >= 2:
+        dur = np.diff(tc)
+        out["y_eq"] = float(np.average(means, weights=dur))
+        out["half_period"] = float(dur.mean())
+        w = (t >= tc[0]) & (t <= tc[-1])
+        out["y_amplitude"] = float(np.ptp(y[w]) / 2)
+        out["drift"] = float(np.mean(means[n - n // 2:]) - np.mean(means[:n // 2]))
+        nb = n // block
+        if nb >= 2:
+            bm = [np.mean(means[i * block:(i + 1) * block]) for i in range(nb)]
+            out["y_sem"] = float(np.std(bm, ddof=1) / math.sqrt(nb))
+    return out
+
+
+def run_channel(res, wd, start, bar):
+    """One resolution of problem (c): one lmp run of CH_TEND[res] from `start`."""
+    v = setting_vars("baseline")
+    v.update(CH, res=res, common=ELLIPSE_CHANNEL, tend=CH_TEND.get(res, 12.0), **start)
+    bar.set_postfix_str(f"channel b/dx={res} Y0={start['Y0']:.4f}")
+    rec = lmp_run(ELLIPSE_DECK, wd, v)
+    bar.update(1)
+    if (rec.get("status") == "failed" and rec.get("steps") and (wd / "traj.dat").exists()
+            and np.loadtxt(wd / "traj.dat", comments="#", ndmin=2)[-1, 0] >= v["tend"] - 1e-6):
+        # the time stepping reached tend and the error came after it: the
+        # b/dx 10 run of 13 Dec 2026 ended in "Unknown command", because the
+        # deck file was edited (comment lines added) while the run was going
+        # on and LAMMPS read on at its old offset after the run
+        rec = dict(rec, status="ok", message="after the run (traj.dat complete): " + rec.get("message", ""))
+    row = dict(problem="channel", setting="baseline", res=res, **setting_vars("baseline"))
+    row["metric"] = "Y/d - Y/d extrapolated (Richardson, 3 finest levels)"
+    row.update({k: rec.get(k) for k in ("status", "message", "loop_time_s", "process_wall_s", "steps",
+                                        "atoms", "dt", "cpu_use_pct", "load1")})
+    row["ns_per_particle_step"] = (rec["loop_time_s"] / (rec["steps"] * rec["atoms"]) * 1e9
+                                   if rec.get("steps") else None)
+    m = re.search(r"-var Y0 (\S+)", rec.get("cmd", ""))
+    row["Y0_start"] = float(m.group(1)) if m else start["Y0"]   # the start the run had
+    if rec.get("status") == "ok":
+        a = channel_analysis(wd / "traj.dat", CH_TAVG.get(res, CH_TAVG_FINE))
+        row.update({k: a[k] for k in ("t_reached", "t_avg", "y_eq", "y_sem", "half_period", "drift",
+                                      "y_amplitude", "half_turns")})
+        row["loop_per_time"] = row["loop_time_s"] / a["t_reached"]
+        row["half_means"] = " ".join(f"{x:.5f}" for x in a["half_means"])
+        if a["y_eq"] is None:
+            row.update(status="failed", message="fewer than two whole half-turns in the averaging window")
+        else:
+            from sph_slip.classify import classify_traj
+            c = classify_traj(wd / "traj.dat")
+            row["motion"], row["y_eq_classify"] = c.motion, c.y_eq
+            row["period_classify"] = c.period
+    return row
+
+
+def richardson(h, y):
+    """Y(h) = Y_inf + C h^p through three (h, Y), h1 > h2 > h3 (any ratios):
+    p from (Y1 - Y2)/(Y2 - Y3) = (h1^p - h2^p)/(h2^p - h3^p). Returns
+    (Y_inf, p, C), or None when the differences change sign (not monotone:
+    no order can be fitted)."""
+    from scipy.optimize import brentq
+    (h1, h2, h3), (y1, y2, y3) = h, y
+    if (y1 - y2) * (y2 - y3) <= 0:
+        return None
+    q = (y1 - y2) / (y2 - y3)
+    f = lambda p: (h1 ** p - h2 ** p) / (h2 ** p - h3 ** p) - q  # noqa: E731
+    try:
+        p = brentq(f, 0.05, 12.0)
+    except ValueError:
+        return None
+    C = (y2 - y3) / (h2 ** p - h3 ** p)
+    return y3 - C * h3 ** p, p, C
+
+
+def channel_extrapolate(rows):
+    """Richardson from the three finest successful levels (h = 1/res); sets
+    every channel row's error = y_eq - Y_inf. Returns a dict for the doc
+    (also the other triples, to see whether the order is stable)."""
+    ok = sorted([r for r in rows if r["problem"] == "channel" and r["status"] == "ok"],
+                key=lambda r: r["res"])
+    out = dict(levels=[r["res"] for r in ok], triples=[])
+    if len(ok) >= 2:
+        # two finest levels with the order assumed, 1 and 2: a bracket that
+        # does not depend on an observed order
+        (h1, y1), (h2, y2) = [(1.0 / r["res"], r["y_eq"]) for r in ok[-2:]]
+        out["fixed_order"] = {p: y2 + (y2 - y1) * h2 ** p / (h1 ** p - h2 ** p) for p in (1, 2)}
+        for r in rows:
+            if r["problem"] == "channel":
+                r["y_extrap_p1"], r["y_extrap_p2"] = out["fixed_order"][1], out["fixed_order"][2]
+    if len(ok) < 3:
+        return out
+    for i in range(len(ok) - 2):
+        tri = ok[i:i + 3]
+        h = [1.0 / r["res"] for r in tri]
+        rr = richardson(h, [r["y_eq"] for r in tri])
+        # sensitivity: every level moved by -u or +u, u = max(SE, |drift|/2)
+        u = [max(r.get("y_sem") or 0.0, abs(r.get("drift") or 0.0) / 2) for r in tri]
+        fits = [richardson(h, [r["y_eq"] + sg * x for r, sg, x in zip(tri, signs, u)])
+                for signs in itertools.product((-1, 1), repeat=3)]
+        good = [f for f in fits if f]
+        out["triples"].append(dict(res=[r["res"] for r in tri], y_inf=rr[0] if rr else None,
+                                   order=rr[1] if rr else None, u=u, n_fail=len(fits) - len(good),
+                                   y_inf_range=(min(f[0] for f in good), max(f[0] for f in good)) if good else None,
+                                   order_range=(min(f[1] for f in good), max(f[1] for f in good)) if good else None))
+    best = out["triples"][-1]
+    out.update(y_inf=best["y_inf"], order=best["order"], from_res=best["res"])
+    rng = lambda t, k: (" ".join(f"{x:.4g}" for x in t[k]) if t[k] else None)  # noqa: E731
+    for r in rows:
+        if r["problem"] == "channel":
+            r["y_extrap"] = best["y_inf"]
+            r["order"] = best["order"]
+            r["y_extrap_range"], r["order_range"] = rng(best, "y_inf_range"), rng(best, "order_range")
+            r["richardson_levels"] = " ".join(str(x) for x in best["res"])
+            r["error"] = (r["y_eq"] - best["y_inf"]) if (best["y_inf"] is not None and r.get("y_eq") is not None) else None
+    return out
+
+
 # ---------------------------------------------------------------- charts
 
 def pareto(points):
@@ -356,6 +542,7 @@ LABEL = {"baseline": "baseline", "wendland_c2": "Wendland C2, r_c 2dx", "reset1"
 
 def plot(rows, problem, png, machine):
     import matplotlib
+    import matplotlib.ticker
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     ok = [r for r in rows if r["problem"] == problem and r["status"] == "ok" and r.get("error") is not None]
@@ -365,7 +552,11 @@ def plot(rows, problem, png, machine):
     resname = "N" if problem == "poiseuille" else "b/dx"
     fig, axs = plt.subplots(1, 3, figsize=(15, 4.8))
     markers = dict(zip(SETTINGS, "osD^vPX"))
-    for ax, key, xlabel in ((axs[0], "loop_time_s", "wall time of the run(s) [s] (LAMMPS loop time)"),
+    # the channel levels ran for different times: their first panel is the
+    # loop time per unit of simulated time
+    first = (("loop_per_time", "wall time per unit of simulated time [s] (LAMMPS loop time / t)")
+             if problem == "channel" else ("loop_time_s", "wall time of the run(s) [s] (LAMMPS loop time)"))
+    for ax, key, xlabel in ((axs[0],) + first,
                             (axs[1], "ns_per_particle_step", "ns per particle per step (wall)"),
                             (axs[2], "cpu_ns_per_particle_step",
                              "CPU ns per particle per step (wall x LAMMPS' % CPU use)")):
@@ -390,12 +581,22 @@ def plot(rows, problem, png, machine):
                 mec="k", alpha=0.5)
         ax.set_xscale("log")
         ax.set_yscale("log")
+        # narrow ranges get labelled minor ticks: plain numbers, small and turned
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.FuncFormatter(lambda x, _: f"{x:.3g}"))
+        ax.tick_params(axis="x", which="minor", labelsize=6, labelrotation=45)
         ax.set_xlabel(xlabel)
-        ax.set_ylabel("|relative L2 error| [%]" if problem == "poiseuille" else "|T/T_J - 1| [%]")
+        ax.set_ylabel({"poiseuille": "|relative L2 error| [%]", "jeffery": "|T/T_J - 1| [%]",
+                       "channel": "|Y/d - Y_inf/d| [% of d]"}[problem])
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
         ax.legend(fontsize=7, loc="best")
-    title = ("steady Poiseuille flow with slip (L_up = 0.5 d), error of v_x" if problem == "poiseuille"
-             else "Jeffery orbit of a 2:1 ellipse, period from 4 windows (hollow: T < T_J)")
+    title = {"poiseuille": "steady Poiseuille flow with slip (L_up = 0.5 d), error of v_x",
+             "jeffery": "Jeffery orbit of a 2:1 ellipse, period from 4 windows (hollow: T < T_J)",
+             "channel": "2:1 ellipse in the channel, beta 2, Re 10, no slip: equilibrium Y/d against its "
+                        "Richardson extrapolation (hollow: below it)"}[problem]
+    if problem == "channel":
+        e = [r for r in rows if r["problem"] == "channel" and r.get("y_extrap") is not None]
+        if e:
+            title += f"; Y_inf/d = {e[0]['y_extrap']:.4f}, observed order {e[0]['order']:.2f}"
     if failed:
         title += "\nfailed: " + ", ".join(f"{r['setting']} {resname} {r['res']}" for r in failed)
     fig.suptitle(f"{title}\n{machine}; 1 MPI rank; one run per point", fontsize=9)
@@ -423,15 +624,21 @@ def cpu_ns(row, work):
 FIELDS = ["problem", "setting", "res", "kernel", "rcfac", "reset", "transport", "dtfrac", "status",
           "metric", "error", "error_spline", "loop_time_s", "process_wall_s", "steps", "atoms", "dt",
           "ns_per_particle_step", "cpu_ns_per_particle_step", "cpu_use_pct", "load1", "Lup_measured", "Llo_measured", "period",
-          "period_jeffery", "window_angles_deg", "window_ratios", "max_abs_ratio_dev", "message"]
+          "period_jeffery", "window_angles_deg", "window_ratios", "max_abs_ratio_dev",
+          "Y0_start", "t_reached", "loop_per_time", "t_avg", "y_eq", "y_sem", "y_extrap", "order",
+          "richardson_levels", "y_extrap_range", "order_range", "y_extrap_p1", "y_extrap_p2", "half_period", "drift",
+          "y_amplitude", "half_turns", "motion", "y_eq_classify", "period_classify", "half_means", "message"]
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--problems", nargs="+", default=["poiseuille", "jeffery"],
-                    choices=["poiseuille", "jeffery"])
+    ap.add_argument("--problems", nargs="+", default=["poiseuille", "jeffery", "channel"],
+                    choices=["poiseuille", "jeffery", "channel"])
     ap.add_argument("--jeffery-res", type=int, nargs="+", default=[5],
                     help="b/dx; the first for every setting, the others for the baseline only")
+    ap.add_argument("--channel-res", type=int, nargs="+", default=[4, 5, 7],
+                    help="problem (c): b/dx levels; the coarsest runs from the deck's start, "
+                         "each finer one from the equilibrium of the level before it")
     ap.add_argument("--no-cross", action="store_true", help="Poiseuille: skip Wendland C2 at N 20, 80")
     ap.add_argument("--work", default=str(HERE / "results" / "accuracy_cost"))
     ap.add_argument("--csv", default=str(HERE / "results" / "accuracy_cost.csv"))
@@ -466,6 +673,7 @@ def main():
     work, csv_path, figdir = pathlib.Path(args.work), pathlib.Path(args.csv), pathlib.Path(args.figdir)
     if args.dry:
         pois_tend, jeff_tend, window = 0.005, 0.07, (0.03, 0.07)  # traj every 100 steps
+        CH_TEND.update({r: 0.05 for r in args.channel_res})
         work = pathlib.Path("/tmp") / "accuracy_cost_dry"
         csv_path, figdir = work / "accuracy_cost.csv", work
     work.mkdir(parents=True, exist_ok=True)
@@ -491,15 +699,15 @@ def main():
         steps = done[0]["steps"] * float(done[0]["dtfrac"]) / setting_vars(setting)["dtfrac"]
         return per * (setting_vars(setting)["rcfac"] / 3) ** 2 * steps
 
-    todo = tasks(args.problems, args.jeffery_res, not args.no_cross)
-    nruns = sum(1 if p == "poiseuille" else len(JEFF_ANGLES) for p, _, _ in todo)
+    todo = tasks(args.problems, args.jeffery_res, not args.no_cross, args.channel_res)
+    nruns = sum(len(JEFF_ANGLES) if p == "jeffery" else 1 for p, _, _ in todo)
     rows = []
     print(f"machine: {machine}; lmp: {LMP}; {len(todo)} settings, {nruns} lmp runs (sequential)")
     with tqdm(total=nruns, unit="run", dynamic_ncols=True) as bar:
         for problem, setting, res in todo:
             name = task_name(problem, setting, res)
             rfile = work / "result" / f"{name}.json"
-            nr = 1 if problem == "poiseuille" else len(JEFF_ANGLES)
+            nr = len(JEFF_ANGLES) if problem == "jeffery" else 1
             if rfile.exists():
                 row = json.loads(rfile.read_text())
                 if not (args.retry_failed and row["status"] != "ok"):
@@ -518,6 +726,24 @@ def main():
                 continue
             if problem == "poiseuille":
                 row = run_poiseuille(setting, res, work / name, pois_tend, bar)
+            elif problem == "channel":
+                prev = [r for r in rows if r["problem"] == "channel" and r["status"] == "ok"
+                        and r["res"] < res and r.get("y_eq") is not None]
+                first = res == min(args.channel_res)
+                if not first and not prev:
+                    skipped.append(name + " (no coarser level to start from)")
+                    bar.update(nr)
+                    continue
+                prev = sorted(prev, key=lambda r: r["res"])
+                if first:
+                    start = dict(CH_START)
+                elif res in CH_START_EXTRAP and len(prev) >= 2:
+                    # linear in h = 1/res through the two finest levels so far
+                    (h1, y1), (h2, y2) = [(1.0 / r["res"], r["y_eq"]) for r in prev[-2:]]
+                    start = dict(CH_START, Y0=round(y2 + (y2 - y1) * (h2 - 1.0 / res) / (h1 - h2), 4))
+                else:
+                    start = dict(CH_START, Y0=round(prev[-1]["y_eq"], 4))
+                row = run_channel(res, work / name, start, bar)
             else:
                 row = run_jeffery(setting, res, work / name, jeff_tend, window, bar)
             rfile.write_text(json.dumps(row, indent=1))
@@ -528,6 +754,7 @@ def main():
 
     for r in rows:
         r["cpu_ns_per_particle_step"] = cpu_ns(r, work)
+    ch = channel_extrapolate(rows) if "channel" in args.problems else None
     with open(csv_path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=FIELDS, extrasaction="ignore")
         w.writeheader()
@@ -535,6 +762,18 @@ def main():
     print(f"wrote {csv_path}")
     if skipped:
         print("not run (time limit): " + ", ".join(skipped))
+    if ch and ch.get("fixed_order"):
+        print(f"channel, two finest levels {ch['levels'][-2:]} with the order assumed: "
+              f"Y_inf/d = {ch['fixed_order'][1]:.4f} (order 1), {ch['fixed_order'][2]:.4f} (order 2)")
+    if ch and ch.get("triples"):
+        for tr in ch["triples"]:
+            print(f"channel Richardson from b/dx {tr['res']}: " +
+                  (f"Y_inf/d = {tr['y_inf']:.5f}, observed order {tr['order']:.2f}" if tr["order"] else
+                   "no fit (the differences change sign or no order in (0.05, 12) fits)") +
+                  (f"; levels moved by -+{' '.join(f'{x:.4f}' for x in tr['u'])} (max(SE, |drift|/2)): "
+                   f"Y_inf/d {tr['y_inf_range'][0]:.4f} to {tr['y_inf_range'][1]:.4f}, order "
+                   f"{tr['order_range'][0]:.2f} to {tr['order_range'][1]:.2f}, {tr['n_fail']} of 8 without a fit"
+                   if tr["y_inf_range"] else "; no fit when the levels are moved by their uncertainty"))
     if "poiseuille" in args.problems:
         sys.path.insert(0, str(ROOT / "doc" / "studies"))
         from slip_resolution import transient_residual
@@ -554,6 +793,10 @@ def main():
     for r in rows:
         e = f"{100 * r['error']:+.4f}%" if r.get("error") is not None else "--"
         extra = (f"Lup meas {r['Lup_measured']:.4f}" if r.get("Lup_measured") is not None else
+                 f"Y/d {r['y_eq']:.5f} +- {r['y_sem'] or float('nan'):.5f} (start {r['Y0_start']:.4f}, to t "
+                 f"{r['t_reached']:.1f}, mean from t {r['t_avg']:g} over {r['half_turns']} half-turns, "
+                 f"drift {r['drift']:+.5f}, half-period {r['half_period']:.3f})"
+                 if r.get("y_eq") is not None else
                  f"spline {100 * r['error_spline']:+.3f}%, r = {r['window_ratios']} at "
                  f"{r['window_angles_deg']} deg" if r.get("error_spline") is not None else
                  (r.get("message") or ""))

@@ -12,11 +12,16 @@ The errors below were measured by ``bench/accuracy_cost.py``
 - ``jeffery``: period of the Jeffery orbit of a 2:1 ellipse in shear,
   |T/T_J - 1|, at the level's b/dx;
 - ``channel``: equilibrium lateral position Y/d of a tumbling 2:1 ellipse
-  in the channel (beta 2, Re 10, no slip), |Y/d - Y_inf/d| against the
-  Richardson extrapolation; absolute, in units of d.
+  in the channel (beta 2, Re 10, no slip), |Y/d - Y_inf/d|, absolute, in
+  units of d. Y/d was measured at b/dx 4, 5, 7 and 10 (0.3215, 0.3326,
+  0.3454, 0.3522). The Richardson fit through 5, 7 and 10 gives
+  Y_inf/d = 0.3585 with order 2.03, i.e. errors 2.6%, 0.63% and 0.15% of d
+  at b/dx 5, 10 and 20. The order is not established (4, 5, 7 give 0.93),
+  so the table holds the upper end of the bracket, the extrapolation from
+  b/dx 7 and 10 with order 1 (Y_inf/d = 0.3679): 3.5%, 1.57% and 0.79%.
 
-None means not measured at that level (the paper level was not run in full:
-its figures are the extrapolation's, marked ``estimated``). The time step is
+None means not measured at that level. The paper level (b/dx 20) was not
+run: its channel figure is the extrapolation's, and it is marked ``estimated``. The time step is
 the full stability limit on every level: halving it changed no error of the
 chart by more than 0.01 points of percent (Poiseuille 0.0911% vs 0.0909%).
 """
@@ -29,12 +34,12 @@ LEVELS = {
     "paper": dict(res=20, dtfrac=1.0),
 }
 
-# measured errors per level (see the module docstring); filled from the
-# chart, doc/accuracy_cost.rst
+# errors per level (see the module docstring), from the chart of
+# doc/accuracy_cost.rst (13 Dec 2026)
 ERRORS = {
-    "coarse": dict(jeffery=0.0199, channel=None),
-    "standard": dict(jeffery=None, channel=None),
-    "paper": dict(jeffery=None, channel=None, estimated=True),
+    "coarse": dict(jeffery=0.0199, channel=0.035),
+    "standard": dict(jeffery=None, channel=0.0157),
+    "paper": dict(jeffery=None, channel=0.0079, estimated=True),
 }
 
 ORDER = ("coarse", "standard", "paper")    # cheapest first

@@ -23,6 +23,7 @@ import json
 import os
 import pathlib
 import platform
+import shutil
 import subprocess
 import time
 
@@ -188,7 +189,10 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         os.chdir(casedir)
         lmp = lammps(cmdargs=args, comm=comm) if comm is not None else lammps(cmdargs=args)
         base["lammps_version"] = lmp.version()
-        lmp.file(str(deck))
+        # LAMMPS reads the deck line by line while it runs: run a copy, so
+        # that editing the deck during a long sweep cannot derail a case
+        shutil.copyfile(deck, casedir / "in.deck")
+        lmp.file("in.deck")
         stop, details = "time_limit", {}
         if steady:
             stop, details = _run_to_steady(lmp, casedir, tlimit, steady, comm)
