@@ -65,7 +65,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT / "python"))
 from sph_slip.analytic import poiseuille_slip, slip_length_from_profile  # noqa: E402
-from sph_slip.machine import cpu_model  # noqa: E402
+from sph_slip.machine import cpu_model, loop_times  # noqa: E402
 
 LMP = os.environ.get("SPH_SLIP_LMP") or shutil.which("lmp") or str(ROOT / "build" / "lammps-build" / "lmp")
 POIS_DECK = ROOT / "examples" / "poiseuille_slip" / "in.poiseuille_slip"
@@ -125,7 +125,6 @@ def task_name(problem, setting, res):
 
 # ---------------------------------------------------------------- running
 
-LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 CPU = re.compile(r"([0-9.]+)% CPU use with")
 DT = re.compile(r"fix sph/tvf: timestep ([0-9.eE+-]+)")
 
@@ -150,11 +149,11 @@ def lmp_run(deck, wd, variables, timeout=7200):
     except subprocess.TimeoutExpired as exc:
         out, rc, err = (exc.stdout or b"").decode() if isinstance(exc.stdout, bytes) else (exc.stdout or ""), -1, "timeout"
     rec["process_wall_s"] = time.perf_counter() - t0
-    loops = LOOP.findall(out)
+    loops = loop_times(out)
     cpu = CPU.findall(out)
     if loops:
         t, _, n, natoms = loops[-1]
-        rec.update(loop_time_s=float(t), steps=int(n), atoms=int(natoms))
+        rec.update(loop_time_s=t, steps=n, atoms=natoms)
     if cpu:
         rec["cpu_use_pct"] = float(cpu[-1])
     dt = DT.findall(out)

@@ -35,7 +35,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT / "python"))
 from sph_slip import analytic  # noqa: E402
-from sph_slip.machine import cpu_model  # noqa: E402
+from sph_slip.machine import cpu_model, loop_times  # noqa: E402
 
 LMP = os.environ.get("SPH_SLIP_LMP", "lmp")
 COUETTE = ROOT / "unittest" / "python" / "decks" / "in.cylinder_couette"
@@ -77,9 +77,7 @@ def run(scene, variant, work):
         (wd / "done").write_text(f"{cpu}\n")
     cpu = float((wd / "done").read_text())
     text = log.read_text()
-    t, _, n, natoms = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms",
-                                 text)[-1]
-    t, n, natoms = float(t), int(n), int(natoms)
+    t, _, n, natoms = loop_times(text)[-1]
     if scene == "cylinder":
         d = np.loadtxt(wd / "traj.dat", comments="#")
         err = abs(d[d[:, 0] >= 1.0, 3].mean() / -0.1 - 1)

@@ -30,7 +30,6 @@ import datetime
 import json
 import os
 import pathlib
-import re
 import shutil
 import subprocess
 import sys
@@ -40,7 +39,7 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT / "python"))
-from sph_slip.machine import cpu_model  # noqa: E402
+from sph_slip.machine import cpu_model, loop_times  # noqa: E402
 
 LMP = os.environ.get("SPH_SLIP_LMP") or shutil.which("lmp") or str(ROOT / "build" / "lammps-build" / "lmp")
 DECKS = {
@@ -49,7 +48,6 @@ DECKS = {
                   "-var", "common", str(ROOT / "examples" / "common" / "channel.lmp")]),
     "lammps": (HERE / "in.poiseuille_lammps", []),
 }
-LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 
 
 def l2_error(dump):
@@ -73,12 +71,12 @@ def run(code, N, tend, workdir):
            "-var", "out", "profile.dump", "-log", "log.lammps", "-echo", "none", "-screen", "none"] + extra
     p = subprocess.run(cmd, cwd=d, capture_output=True, text=True)
     log = (d / "log.lammps").read_text() if (d / "log.lammps").exists() else ""
-    loops = LOOP.findall(log)
+    loops = loop_times(log)
     if p.returncode != 0 or not loops:
         raise RuntimeError(f"{code} N={N} failed (rc {p.returncode}): {p.stdout[-500:]}{p.stderr[-500:]}")
-    loop_time = sum(float(t) for t, _, _, _ in loops)
-    steps = sum(int(s) for _, _, s, _ in loops)
-    atoms = int(loops[-1][3])
+    loop_time = sum(t for t, _, _, _ in loops)
+    steps = sum(s for _, _, s, _ in loops)
+    atoms = loops[-1][3]
     res = dict(code=code, N=N, tend=tend, error=l2_error(d / "profile.dump"), loop_time_s=loop_time,
                steps=steps, atoms=atoms, ns_per_particle_step=1e9 * loop_time / max(1, steps * atoms))
     done.write_text(json.dumps(res, indent=1))

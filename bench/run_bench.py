@@ -21,7 +21,7 @@ import tempfile
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT / "python"))
-from sph_slip.machine import cpu_model  # noqa: E402
+from sph_slip.machine import cpu_model, loop_times  # noqa: E402
 
 LMP = os.environ.get("SPH_SLIP_LMP", str(ROOT / "build" / "lammps-build" / "lmp"))
 
@@ -58,8 +58,7 @@ def run(deck, scene, ranks, steps):
     # a virtual machine's hypervisor may take CPU time away ("steal"): a run
     # with much steal measures the host, not the code
     steal = (s1 - s0) / (t1 - t0) if t1 > t0 else 0.0
-    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out)
-    t, _, n, natoms = loops[-1]
+    t, _, n, natoms = loop_times(out)[-1]
     pair = re.findall(r"^Pair\s*\|[^|]*\|\s*([0-9.eE+-]+)", out, re.M)
     modify = re.findall(r"^Modify\s*\|[^|]*\|\s*([0-9.eE+-]+)", out, re.M)
     return (float(t), int(n), int(natoms), float(pair[-1]) if pair else float("nan"),

@@ -1,5 +1,8 @@
 """What machine a benchmark or study ran on, for its tables."""
 import platform
+import re
+
+_LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 
 
 def cpu_model():
@@ -12,3 +15,9 @@ def cpu_model():
     except OSError:
         pass
     return platform.processor() or "unknown"
+
+
+def loop_times(log_text):
+    """LAMMPS' "Loop time" lines of a log or screen output, one tuple
+    (seconds, procs, steps, atoms) per run command."""
+    return [(float(t), int(p), int(n), int(a)) for t, p, n, a in _LOOP.findall(log_text)]
