@@ -404,6 +404,14 @@ def judge(scene, rc, out, series, tend):
     res["severity"] = ("" if not fails else
                        "hard" if any(f[0] in HARD for f in fails) else "limit")
     res["error_line"] = err.group(0)[:200] if err else ""
+    # what fix sph/tvf's health check (keyword check) said itself: the first
+    # step of each kind of finding, so a silent failure shows whether the
+    # package reported it
+    said = {}
+    for m in re.finditer(r"^(?:WARNING|ERROR): Fix sph/tvf \S+: step (\d+): (?:the fluid (density)|\d+ fluid "
+                         r"atom\(s\) beyond the plane of (wall))", out, re.M):
+        said.setdefault(m.group(2) or m.group(3), int(m.group(1)))
+    res["reported"] = {k: v * dt if math.isfinite(dt) else None for k, v in said.items()}
     return res
 
 
@@ -467,7 +475,7 @@ def write_csv(scs, results, path=CSV):
     path.parent.mkdir(parents=True, exist_ok=True)
     cols = ["scene", "variant", "status", "severity", "failure", "t_fail", "first_failures", "t_last",
             "tend", "dt", "drho_max", "drho_max_2nd_half", "ke_ratio_max", "crowd_max", "ymin", "ymax",
-            "penetration_dx", "gap_min", "seconds", "build", "detail"]
+            "penetration_dx", "gap_min", "reported", "seconds", "build", "detail"]
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(cols)
@@ -489,6 +497,7 @@ def write_csv(scs, results, path=CSV):
                                                 ("drho_max", "drho_max_2nd_half", "ke_ratio_max",
                                                  "crowd_max", "ymin", "ymax", "penetration_dx",
                                                  "gap_min")),
+                            "; ".join(f"{k} t={t:.4g}" for k, t in r.get("reported", {}).items()),
                             r["seconds"], r["build"], p[2] if p else ""])
 
 

@@ -124,6 +124,10 @@ TEST(PairSPHTVF, Errors)
       {box, "fix 1 all sph/tvf reset -1", "reset interval -1"},
       {box, "fix 1 all sph/tvf dt/auto 0", "dt/auto fraction 0 must be > 0"},
       {box, "fix 1 all sph/tvf bogus", "unknown keyword bogus"},
+      {box, "fix 1 all sph/tvf check 0 0.03 warn", "check interval 0 must be > 0"},
+      {box, "fix 1 all sph/tvf check 100 -1 warn", "check density limit -1 must be > 0"},
+      {box, "fix 1 all sph/tvf check 100 0.03 stop", "check action must be warn or error, not stop"},
+      {box, "fix 1 all sph/tvf check 100 0.03", "keyword check needs 3 value(s)"},
       {box, "run 1", "requires fix sph/tvf"},
       {box, "fix 1 all sph/tvf\ncomm_modify vel no\nrun 1", "requires ghost velocities"},
   };

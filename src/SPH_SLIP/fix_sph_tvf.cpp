@@ -19,21 +19,25 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
 static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
+enum { CHECK_WARN = 0, CHECK_ERROR = 1 };
 
 /* ----------------------------------------------------------------------
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
-                        [dt/auto fraction]
+                        [dt/auto fraction] [check N limit warn|error | check no]
 ------------------------------------------------------------------------- */
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), pair(nullptr),
-    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), fresh(1), vaux_valid(0)
+    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), fresh(1), vaux_valid(0),
+    check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0)
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
@@ -69,6 +73,25 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       if (dt_factor <= 0.0)
         error->all(FLERR, "Fix sph/tvf: dt/auto fraction {} must be > 0", arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(key, "check") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "no") == 0) {
+        check_every = 0;
+        iarg += 2;
+      } else {
+        need(3);
+        check_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+        if (check_every <= 0)
+          error->all(FLERR, "Fix sph/tvf: check interval {} must be > 0 (or: check no)", arg[iarg + 1]);
+        check_limit = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+        if (check_limit <= 0.0)
+          error->all(FLERR, "Fix sph/tvf: check density limit {} must be > 0", arg[iarg + 2]);
+        if (strcmp(arg[iarg + 3], "warn") == 0) check_action = CHECK_WARN;
+        else if (strcmp(arg[iarg + 3], "error") == 0) check_action = CHECK_ERROR;
+        else
+          error->all(FLERR, "Fix sph/tvf: check action must be warn or error, not {}", arg[iarg + 3]);
+        iarg += 4;
+      }
     } else
       error->all(FLERR, "Illegal fix sph/tvf command: unknown keyword {}", key);
   }
@@ -79,8 +102,9 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   comm_forward = 4;
+  if (check_every > 0) nevery = check_every;
   vector_flag = 1;
-  size_vector = 7;
+  size_vector = 8;
   global_freq = 1;
   extvector = 0;
   maxexchange = 3 + NKICK;
@@ -101,7 +125,7 @@ FixSPHTVF::~FixSPHTVF()
 
 int FixSPHTVF::setmask()
 {
-  return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE;
+  return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE | (check_every > 0 ? END_OF_STEP : 0);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -338,13 +362,116 @@ void FixSPHTVF::save_kick()
 }
 
 /* ----------------------------------------------------------------------
+   health check every check_every steps. A weakly compressible run can go
+   wrong with every value finite: the density leaves the few-percent range
+   the equation of state is meant for, or fluid creeps through a wall. The
+   run then ends normally (doc/stability.rst, "silent failures"); this
+   check names it in the log, or stops the run (action error).
+------------------------------------------------------------------------- */
+
+double FixSPHTVF::density_deviation(double *where)
+{
+  double **x = atom->x;
+  double *rho = atom->rho;
+  int *mask = atom->mask;
+  const double rho0 = pair->eos.rho0;
+  struct {
+    double value;
+    int rank;
+  } in = {0.0, comm->me}, out;
+  double xw[3] = {0.0, 0.0, 0.0};
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dev = fabs(rho[i] / rho0 - 1.0);
+    if (dev > in.value) {
+      in.value = dev;
+      for (int k = 0; k < 3; k++) xw[k] = x[i][k];
+    }
+  }
+  MPI_Allreduce(&in, &out, 1, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+  if (where) {
+    MPI_Bcast(xw, 3, MPI_DOUBLE, out.rank, world);
+    for (int k = 0; k < 3; k++) where[k] = xw[k];
+  }
+  return out.value;
+}
+
+// fluid atoms on the solid side of a plane wall (fix sph/slip plane); the
+// deepest of them and the ID of its wall (all ranks)
+bigint FixSPHTVF::wall_crossings(double &deepest, std::string &wall)
+{
+  double **x = atom->x;
+  int *mask = atom->mask;
+  bigint total = 0;
+  deepest = 0.0;
+  for (auto b : boundaries) {
+    double p[3], n[3];
+    if (!b->plane(p, n)) continue;
+    bigint count = 0, all;
+    double dmax = 0.0, gmax;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double depth = (p[0] - x[i][0]) * n[0] + (p[1] - x[i][1]) * n[1] + (p[2] - x[i][2]) * n[2];
+      if (depth > 0.0) {
+        count++;
+        dmax = MAX(dmax, depth);
+      }
+    }
+    MPI_Allreduce(&count, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    MPI_Allreduce(&dmax, &gmax, 1, MPI_DOUBLE, MPI_MAX, world);
+    total += all;
+    if (all > 0 && gmax >= deepest) {
+      deepest = gmax;
+      wall = b->id;
+    }
+  }
+  return total;
+}
+
+void FixSPHTVF::end_of_step()
+{
+  double where[3], deepest;
+  std::string wall;
+  const double dev = density_deviation(where);
+  const bigint ncross = wall_crossings(deepest, wall);
+  const double h = pair->kernel.h;
+  std::vector<std::string> msgs;
+  // warn again only when it has doubled: a log line per check would bury it
+  if (dev > check_limit && (check_action == CHECK_ERROR || dev > 2.0 * warned_rho)) {
+    msgs.push_back(fmt::format(
+        "Fix sph/tvf {}: step {}: the fluid density deviates {:.3g}% from rho0 at ({:.4g}, "
+        "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the flow is no longer weakly "
+        "compressible (raise the sound speed or lower the time step; see doc/stability)",
+        id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit));
+    warned_rho = dev;
+  }
+  if (ncross > 0 && (check_action == CHECK_ERROR || ncross > 2 * warned_cross)) {
+    msgs.push_back(fmt::format(
+        "Fix sph/tvf {}: step {}: {} fluid atom(s) beyond the plane of wall fix sph/slip {}, the "
+        "deepest {:.3g} ({:.2g} h) inside: fluid is crossing the wall (lower the time step, raise "
+        "the sound speed, keep the d_E guard on; see doc/stability)",
+        id, update->ntimestep, ncross, wall, deepest, deepest / h));
+    warned_cross = ncross;
+  }
+  if (msgs.empty()) return;
+  if (check_action == CHECK_ERROR) error->all(FLERR, msgs.front());
+  if (comm->me == 0)
+    for (const auto &m : msgs) error->warning(FLERR, m);
+}
+
+/* ----------------------------------------------------------------------
    global vector: dt, max |rho/rho0 - 1| over fluid, fluid kinetic energy,
-   fluid momentum (3), number of fluid atoms
+   fluid momentum (3), number of fluid atoms, fluid atoms beyond wall planes
 ------------------------------------------------------------------------- */
 
 double FixSPHTVF::compute_vector(int n)
 {
   if (n == 0) return update->dt;
+  if (n == 7) {
+    double deepest;
+    std::string wall;
+    return (double) wall_crossings(deepest, wall);
+  }
   double **v = atom->v;
   double *rho = atom->rho, *mass = atom->mass;
   int *type = atom->type, *mask = atom->mask;

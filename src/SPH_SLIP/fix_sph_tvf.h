@@ -19,6 +19,7 @@ FixStyle(sph/tvf,FixSPHTVF);
 
 #include "fix.h"
 
+#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -37,6 +38,7 @@ class FixSPHTVF : public Fix {
   void initial_integrate(int) override;
   void pre_force(int) override;
   void final_integrate() override;
+  void end_of_step() override;
   void reset_dt() override;
   double compute_vector(int) override;
 
@@ -74,11 +76,18 @@ class FixSPHTVF : public Fix {
                      // continuation has no init(), and keeps kick[] too
   int vaux_valid;    // vaux holds a transport velocity (not on a fresh start)
   std::vector<FixSPHSlip *> boundaries;
+  int check_every;       // health check interval in steps (0: off)
+  double check_limit;    // largest accepted |rho/rho0 - 1| of a fluid atom
+  int check_action;      // warn or stop
+  double warned_rho;     // last reported deviation / crossing count
+  bigint warned_cross;
 
   void save_kick();
   void unstable(int, double drift = 0.0);
   void update_boundaries();
   double auto_timestep();
+  double density_deviation(double *where);
+  bigint wall_crossings(double &deepest, std::string &wall);
 };
 
 }    // namespace LAMMPS_NS

@@ -144,16 +144,54 @@ def test_guard_off_on_a_crowded_wall_stops_with_the_unstable_message(tmp_path):
     assert res["primary"][0] == "NaN" and "step" in res["primary"][2]
 
 
+def _warning_steps(out, what):
+    """Steps of fix sph/tvf's health-check lines (WARNING or ERROR) about what."""
+    pat = {"density": r"step (\d+): the fluid density deviates ([0-9.eE+-]+)%",
+           "wall": r"step (\d+): (\d+) fluid atom\(s\) beyond the plane of wall"}[what]
+    return [int(m.group(1)) for m in re.finditer(r"^(?:WARNING|ERROR): Fix sph/tvf \S+: " + pat, out, re.M)]
+
+
 def test_silent_failure_of_the_high_re_channel_is_caught(tmp_path):
     """Channel at Re = U0 d / nu = 1000 started on the laminar profile, the
     baseline method: LAMMPS runs on without any error, but by t = 4 the
     density deviation exceeds 3% and fluid particles are inside the walls;
-    with chifac 1 (p = c^2 rho) the same run stays within every limit."""
+    with chifac 1 (p = c^2 rho) the same run stays within every limit.
+
+    The package says so itself: fix sph/tvf's health check (every 100 steps,
+    limit 3%, the deck's default) prints a WARNING for each.  The judge samples
+    every 50 steps, so each first warning comes at most one check interval
+    after the judge's first failing sample, and not before it."""
     base = BENCH.run_case(_scene("chan_re1000", tend=4.0), "base", tmp_path)
     assert base["rc"] == 0 and base["reached"]
     assert {"density", "wall crossing"} <= set(_names(base))
+    out = (tmp_path / "chan_re1000" / "base" / "stdout.txt").read_text()
+    first = {f[0]: f[1] for f in reversed(base["failures"])}
+    for what, name in (("density", "density"), ("wall", "wall crossing")):
+        steps = _warning_steps(out, what)
+        assert steps, f"no health-check warning about {what}"
+        judged = round(first[name] / base["dt"])
+        assert judged <= steps[0] <= judged + 100, (what, steps[0], judged)
     chi = BENCH.run_case(_scene("chan_re1000", tend=4.0), "chi1", tmp_path)
     assert chi["status"] == "stable", chi["failures"]
+    chi_out = (tmp_path / "chan_re1000" / "chi1" / "stdout.txt").read_text()
+    assert "WARNING: Fix sph/tvf" not in chi_out
+
+
+def test_health_check_error_stops_the_high_re_channel_at_the_first_excess(tmp_path):
+    """The same run with 'check 100 0.03 error' stops with an ERROR at the step
+    of the first density warning of the warn run (serial runs are
+    deterministic), instead of running on to the end."""
+    warn = BENCH.run_case(_scene("chan_re1000", tend=4.0), "base", tmp_path / "warn")
+    first = _warning_steps((tmp_path / "warn" / "chan_re1000" / "base" / "stdout.txt").read_text(),
+                           "density")[0]
+    err = BENCH.run_case(_scene("chan_re1000", tend=4.0, check="100 0.03 error"), "base",
+                         tmp_path / "err")
+    out = (tmp_path / "err" / "chan_re1000" / "base" / "stdout.txt").read_text()
+    assert err["rc"] != 0 and not err["reached"]
+    assert re.search(r"^ERROR: Fix sph/tvf tvf: step \d+: the fluid density deviates .* no longer "
+                     r"weakly compressible", out, re.M)
+    assert _warning_steps(out, "density") == [first]
+    assert "WARNING: Fix sph/tvf" not in out
 
 
 def test_ellipse_overlap_without_wall_interaction_shows_in_the_gap(tmp_path):
