@@ -94,6 +94,7 @@ JEFF_ORDER = ["baseline", "wendland_c2", "reset0", "transport_no", "reset1", "dt
 # Poiseuille: d = 1, nu = 1, fb = 2 nu/d^2, no-slip below, L_up = 0.5 d
 D, NU, FB, LLO, LUP = 1.0, 1.0, 2.0, 0.0, 0.5
 POIS_TEND = 10.0
+DRY = False    # --dry: runs too short for results; only the pipeline is checked
 # Jeffery: a = 0.5, b = 0.25, walls at +-6 a, gamma = 0.36
 A, B, BETA, GAMMA = 0.5, 0.25, 6.0, 0.36
 JEFF_ANGLES = (0.0, 45.0, 90.0, 135.0)
@@ -449,7 +450,9 @@ def run_channel(res, wd, start, bar):
                                       "y_amplitude", "half_turns")})
         row["loop_per_time"] = row["loop_time_s"] / a["t_reached"]
         row["half_means"] = " ".join(f"{x:.5f}" for x in a["half_means"])
-        if a["y_eq"] is None:
+        if a["y_eq"] is None and DRY:
+            row.update(status="dry", message="--dry: too short for an equilibrium (pipeline check only)")
+        elif a["y_eq"] is None:
             row.update(status="failed", message="fewer than two whole half-turns in the averaging window")
         else:
             from sph_slip.classify import classify_traj
@@ -671,6 +674,8 @@ def main():
     pois_tend, jeff_tend, window = POIS_TEND, JEFF_TEND, JEFF_WINDOW
     work, csv_path, figdir = pathlib.Path(args.work), pathlib.Path(args.csv), pathlib.Path(args.figdir)
     if args.dry:
+        global DRY
+        DRY = True
         pois_tend, jeff_tend, window = 0.005, 0.07, (0.03, 0.07)  # traj every 100 steps
         CH_TEND.update({r: 0.05 for r in args.channel_res})
         work = pathlib.Path("/tmp") / "accuracy_cost_dry"
