@@ -439,7 +439,7 @@ void FixSPHTVF::end_of_step()
   // warn again only when it has doubled: a log line per check would bury it
   if (dev > check_limit && (check_action == CHECK_ERROR || dev > 2.0 * warned_rho)) {
     msgs.push_back(fmt::format(
-        "Fix sph/tvf {}: step {}: the fluid density deviates {:.3g}% from rho0 at ({:.4g}, "
+        "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
         "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the flow is no longer weakly "
         "compressible (raise the sound speed or lower the time step; see doc/stability)",
         id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit));
