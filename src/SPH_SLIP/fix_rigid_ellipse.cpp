@@ -21,6 +21,8 @@
 #include "update.h"
 
 #include <cmath>
+#include <vector>
+#include <string>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -93,6 +95,10 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
   fsum[0] = fsum[1] = tsum = fwall[0] = fwall[1] = twall = 0.0;
   acc[0] = acc[1] = alpha = 0.0;
   gap[0] = gap[1] = gapmin = INFINITY;
+  check_every = 0;
+  spacing = 0.0;
+  warned_overlap = 0.0;
+  warned_inside = 0;
   mass = inertia = 0.0;
 
   time_integrate = 1;
@@ -117,7 +123,7 @@ FixRigidEllipse::~FixRigidEllipse()
 
 int FixRigidEllipse::setmask()
 {
-  return INITIAL_INTEGRATE | POST_FORCE | FINAL_INTEGRATE;
+  return INITIAL_INTEGRATE | POST_FORCE | FINAL_INTEGRATE | END_OF_STEP;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -129,6 +135,11 @@ void FixRigidEllipse::init()
   for (int i = 0; i < modify->nfix; i++)
     if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) hub = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
   if (!hub) error->all(FLERR, "Fix rigid/ellipse requires fix sph/tvf");
+  // one health-check setting for the package: fix sph/tvf's
+  check_every = hub->check_interval();
+  nevery = check_every > 0 ? check_every : 1;
+  warned_overlap = 0.0;
+  warned_inside = 0;
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix rigid/ellipse requires pair_style sph/tvf");
 
@@ -173,14 +184,16 @@ void FixRigidEllipse::init()
   perimeter = M_PI * (a + b) * (1.0 + 3.0 * hq / (10.0 + sqrt(4.0 - 3.0 * hq)));
   inertia = mass * (a * a + b * b) / 4.0;
 
-  // repulsion range: the lattice spacing m / rho0 of the body's particles
-  if (drep < 0.0) {
+  // the lattice spacing m / rho0 of the body's particles: the default
+  // repulsion range, and the tolerance of the fluid-inside check
+  {
     double m = 0.0, gm;
     for (int i = 0; i < atom->nlocal; i++)
       if (atom->mask[i] & groupbit) m = atom->mass[atom->type[i]];
     MPI_Allreduce(&m, &gm, 1, MPI_DOUBLE, MPI_MAX, world);
-    drep = sqrt(gm / pair->eos.rho0);
+    spacing = sqrt(gm / pair->eos.rho0);
   }
+  if (drep < 0.0) drep = spacing;
   // characteristic force C_m = M U_max^2 / (2a); U_max given or the no-slip
   // centreline velocity |g| d^2 / (2 nu) of the channel between the walls
   double umax = umax_given;
@@ -483,6 +496,73 @@ void FixRigidEllipse::wall_repulsion()
     twall += (ex - xc[0]) * fr * n[1] - (ey - xc[1]) * fr * n[0];
     repulsion_active = 1;
   }
+}
+
+/* ----------------------------------------------------------------------
+   health check (with fix sph/tvf's, same interval and action): the body
+   overlapping a wall, and fluid atoms inside the ellipse. Either can
+   happen with every value finite (doc/stability.rst, the pressed ellipse).
+   The band is lattice particles inside a curved surface, so the discrete
+   surface departs from the ellipse by up to half a spacing: only fluid
+   deeper than that counts (measured: healthy runs reach 0.1 h, the
+   pressed ellipse 0.64 h by step 800 and 3.4 h by step 2900)
+------------------------------------------------------------------------- */
+
+bigint FixRigidEllipse::fluid_inside(double &deepest)
+{
+  double **x = atom->x;
+  int *mask = atom->mask;
+  const int fluidbit = hub->groupbit;
+  const double c = cos(theta), s = sin(theta);
+  bigint count = 0, all;
+  double dmax = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & fluidbit)) continue;
+    double d[3] = {x[i][0] - xc[0], x[i][1] - xc[1], 0.0};
+    domain->minimum_image(d);
+    const double px = c * d[0] + s * d[1], py = c * d[1] - s * d[0];    // body frame
+    if ((px / a) * (px / a) + (py / b) * (py / b) >= 1.0) continue;
+    double gx, gy;
+    nearest_point(px, py, gx, gy);
+    const double depth = sqrt((px - gx) * (px - gx) + (py - gy) * (py - gy));
+    if (depth <= 0.5 * spacing) continue;
+    count++;
+    dmax = MAX(dmax, depth);
+  }
+  MPI_Allreduce(&count, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  MPI_Allreduce(&dmax, &deepest, 1, MPI_DOUBLE, MPI_MAX, world);
+  return all;
+}
+
+void FixRigidEllipse::end_of_step()
+{
+  if (check_every <= 0) return;
+  const bool stop = hub->check_stops();
+  const double h = pair->kernel.h;
+  std::vector<std::string> msgs;
+  // warn again only when it has doubled, as fix sph/tvf does
+  const double overlap = gapmin < 0.0 ? -gapmin : 0.0;
+  if (overlap > 0.0 && (stop || overlap > 2.0 * warned_overlap)) {
+    msgs.push_back(fmt::format("Fix rigid/ellipse {}: step {}: the ellipse overlaps a wall by {:.3g} "
+                               "({:.2g} h): the wall interaction did not keep it off (keywords "
+                               "repulsion, wall/sph; see doc/stability)",
+                               id, update->ntimestep, overlap, overlap / h));
+    warned_overlap = overlap;
+  }
+  double deepest;
+  const bigint inside = fluid_inside(deepest);
+  if (inside > 0 && (stop || inside > 2 * warned_inside)) {
+    msgs.push_back(fmt::format("Fix rigid/ellipse {}: step {}: {} fluid atom(s) more than half a "
+                               "spacing inside the ellipse, the deepest {:.3g} ({:.2g} h): fluid "
+                               "is crossing its surface (lower the time step, raise the sound "
+                               "speed; see doc/stability)",
+                               id, update->ntimestep, inside, deepest, deepest / h));
+    warned_inside = inside;
+  }
+  if (msgs.empty()) return;
+  if (stop) error->all(FLERR, msgs.front());
+  if (comm->me == 0)
+    for (const auto &m : msgs) error->warning(FLERR, m);
 }
 
 /* ----------------------------------------------------------------------

@@ -41,6 +41,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   void final_integrate() override;
   void reset_dt() override;
   double compute_vector(int) override;
+  void end_of_step() override;
 
   void surface_point(int, const double *, double *, double *, double &, double *, double *) override;
 
@@ -70,6 +71,11 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   int wallsph_on, wallsph_active;    // body-wall SPH contact (METHOD 4.1)
   double gap[2];            // gap to the first two walls
   double gapmin;            // smallest gap to any plane wall
+  double spacing;           // lattice spacing of the body's particles
+  int check_every;          // health check interval (fix sph/tvf's keyword check; 0 = off)
+  double warned_overlap;    // last reported overlap depth / count of fluid inside
+  bigint warned_inside;
+  bigint fluid_inside(double &deepest);
   double dtv, dtf;
   int body_set;             // body-frame arrays are filled
   int restored;             // state read from a restart file: keep acc/alpha at setup

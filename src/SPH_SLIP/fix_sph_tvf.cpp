@@ -27,7 +27,7 @@ using namespace FixConst;
 
 static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
-enum { CHECK_WARN = 0, CHECK_ERROR = 1 };
+enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 
 /* ----------------------------------------------------------------------
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]

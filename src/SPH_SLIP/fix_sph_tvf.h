@@ -66,6 +66,11 @@ class FixSPHTVF : public Fix {
   // refresh ghost rho and vaux (after a boundary fix changed them)
   void comm_ghosts();
 
+  // the health check (keyword check), for the checks of the other styles:
+  // interval in steps (0 = off), and whether a finding stops the run
+  int check_interval() const { return check_every; }
+  bool check_stops() const { return check_action == 1; }
+
  protected:
   double **kick;     // per atom: f/m (3), drho/dt, background acceleration (3)
   double dtv, dtf;

@@ -98,6 +98,28 @@ def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, cfac
         assert max(drho) > DRHO_MAX, "the known density excess is gone: update doc/stability.rst"
     else:
         assert max(drho) < DRHO_MAX, max(drho)
+    # the package's own health check agrees: no overlap, no fluid in the
+    # ellipse or beyond a wall, and a density warning only for the known excess
+    assert "WARNING: Fix rigid/ellipse" not in out
+    assert "beyond the plane of wall" not in out
+    assert ("WARNING: Fix sph/tvf" in out) == ((beta, Re) in DENSITY_EXCEEDED)
+
+
+def test_fluid_pressed_into_the_ellipse_is_reported(tmp_path):
+    """The pressed ellipse (beta 1.1, force 40, wall interaction on), to
+    t = 0.4: fluid trapped in the gap is pushed more than half a spacing into
+    the ellipse (0.55 h at step 700, 0.85 h at step 1000, measured), and fix
+    rigid/ellipse says so; the unpressed slip case at cfac 40 (stable in the
+    map) gets no such warning."""
+    BENCH.run_case(_scene("ell_b11_pressed", tend=0.4), "base", tmp_path)
+    out = (tmp_path / "ell_b11_pressed" / "base" / "stdout.txt").read_text()
+    m = re.findall(r"^WARNING: Fix rigid/ellipse body: step \d+: (\d+) fluid atom\(s\) more than half a "
+                   r"spacing inside the ellipse, the deepest \S+ \(([0-9.]+) h\)", out, re.M)
+    assert m, "no fluid-inside warning"
+    assert all(float(depth) > 0.5 for _, depth in m)     # h = dx here: deeper than half a spacing
+    ok = BENCH.run_case(_scene("ell_b11_slip_c40", tend=1.0), "base", tmp_path)
+    assert ok["status"] == "stable"
+    assert "WARNING: Fix rigid/ellipse" not in (tmp_path / "ell_b11_slip_c40" / "base" / "stdout.txt").read_text()
 
 
 # ---------------------------------------------------------------------------
@@ -205,6 +227,14 @@ def test_ellipse_overlap_without_wall_interaction_shows_in_the_gap(tmp_path):
     assert res["gap_min"] < 0
     t_overlap = next(t for n, t, _ in res["failures"] if n == "overlap")
     assert 0.9 < t_overlap < 1.1, t_overlap
+    # fix rigid/ellipse's health check says it too: its first overlap warning
+    # comes no earlier than the sampled gap turns negative (the gap is
+    # sampled every 20 steps) and at most one check interval (100 steps) after
+    out = (tmp_path / "ell_b11_pressed" / "wall_off" / "stdout.txt").read_text()
+    m = re.search(r"^WARNING: Fix rigid/ellipse body: step (\d+): the ellipse overlaps a wall by", out, re.M)
+    assert m, "no overlap warning"
+    judged = round(t_overlap / res["dt"])
+    assert judged - 20 <= int(m.group(1)) <= judged + 100, (int(m.group(1)), judged)
 
 
 def test_tensile_instability_without_transport_velocity_shows_as_disorder(tmp_path):
