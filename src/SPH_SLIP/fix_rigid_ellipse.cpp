@@ -98,7 +98,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
   check_every = 0;
   spacing = 0.0;
   warned_overlap = 0.0;
-  warned_inside = 0;
+  warned_inside = 0.0;
   mass = inertia = 0.0;
 
   time_integrate = 1;
@@ -139,7 +139,7 @@ void FixRigidEllipse::init()
   check_every = hub->check_interval();
   nevery = check_every > 0 ? check_every : 1;
   warned_overlap = 0.0;
-  warned_inside = 0;
+  warned_inside = 0.0;
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix rigid/ellipse requires pair_style sph/tvf");
 
@@ -537,32 +537,23 @@ bigint FixRigidEllipse::fluid_inside(double &deepest)
 void FixRigidEllipse::end_of_step()
 {
   if (check_every <= 0) return;
-  const bool stop = hub->check_stops();
   const double h = pair->kernel.h;
   std::vector<std::string> msgs;
-  // warn again only when it has doubled, as fix sph/tvf does
   const double overlap = gapmin < 0.0 ? -gapmin : 0.0;
-  if (overlap > 0.0 && (stop || overlap > 2.0 * warned_overlap)) {
+  if (hub->check_due(overlap, warned_overlap))
     msgs.push_back(fmt::format("Fix rigid/ellipse {}: step {}: the ellipse overlaps a wall by {:.3g} "
                                "({:.2g} h): the wall interaction did not keep it off (keywords "
                                "repulsion, wall/sph; see doc/stability)",
                                id, update->ntimestep, overlap, overlap / h));
-    warned_overlap = overlap;
-  }
   double deepest;
   const bigint inside = fluid_inside(deepest);
-  if (inside > 0 && (stop || inside > 2 * warned_inside)) {
+  if (hub->check_due((double) inside, warned_inside))
     msgs.push_back(fmt::format("Fix rigid/ellipse {}: step {}: {} fluid atom(s) more than half a "
                                "spacing inside the ellipse, the deepest {:.3g} ({:.2g} h): fluid "
                                "is crossing its surface (lower the time step, raise the sound "
                                "speed; see doc/stability)",
                                id, update->ntimestep, inside, deepest, deepest / h));
-    warned_inside = inside;
-  }
-  if (msgs.empty()) return;
-  if (stop) error->all(FLERR, msgs.front());
-  if (comm->me == 0)
-    for (const auto &m : msgs) error->warning(FLERR, m);
+  hub->check_report(msgs);
 }
 
 /* ----------------------------------------------------------------------

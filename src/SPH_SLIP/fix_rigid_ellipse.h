@@ -74,7 +74,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   double spacing;           // lattice spacing of the body's particles
   int check_every;          // health check interval (fix sph/tvf's keyword check; 0 = off)
   double warned_overlap;    // last reported overlap depth / count of fluid inside
-  bigint warned_inside;
+  double warned_inside;
   bigint fluid_inside(double &deepest);
   double dtv, dtf;
   int body_set;             // body-frame arrays are filled

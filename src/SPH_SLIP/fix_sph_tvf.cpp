@@ -37,7 +37,7 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), pair(nullptr),
     kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), fresh(1), vaux_valid(0),
-    check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0)
+    check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
@@ -436,27 +436,27 @@ void FixSPHTVF::end_of_step()
   const bigint ncross = wall_crossings(deepest, wall);
   const double h = pair->kernel.h;
   std::vector<std::string> msgs;
-  // warn again only when it has doubled: a log line per check would bury it
-  if (dev > check_limit && (check_action == CHECK_ERROR || dev > 2.0 * warned_rho)) {
+  if (dev > check_limit && check_due(dev, warned_rho))
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
         "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the flow is no longer weakly "
         "compressible (raise the sound speed or lower the time step; see doc/stability)",
         id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit));
-    warned_rho = dev;
-  }
-  if (ncross > 0 && (check_action == CHECK_ERROR || ncross > 2 * warned_cross)) {
+  if (check_due((double) ncross, warned_cross))
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: {} fluid atom(s) beyond the plane of wall fix sph/slip {}, the "
         "deepest {:.3g} ({:.2g} h) inside: fluid is crossing the wall (lower the time step, raise "
         "the sound speed, keep the d_E guard on; see doc/stability)",
         id, update->ntimestep, ncross, wall, deepest, deepest / h));
-    warned_cross = ncross;
-  }
-  if (msgs.empty()) return;
-  if (check_action == CHECK_ERROR) error->all(FLERR, msgs.front());
+  check_report(msgs);
+}
+
+void FixSPHTVF::check_report(const std::vector<std::string> &findings)
+{
+  if (findings.empty()) return;
+  if (check_stops()) error->all(FLERR, findings.front());
   if (comm->me == 0)
-    for (const auto &m : msgs) error->warning(FLERR, m);
+    for (const auto &m : findings) error->warning(FLERR, m);
 }
 
 /* ----------------------------------------------------------------------

@@ -66,10 +66,21 @@ class FixSPHTVF : public Fix {
   // refresh ghost rho and vaux (after a boundary fix changed them)
   void comm_ghosts();
 
-  // the health check (keyword check), for the checks of the other styles:
-  // interval in steps (0 = off), and whether a finding stops the run
+  // the health check (keyword check), shared with the checks of the other
+  // styles: interval in steps (0 = off), whether a finding stops the run,
+  // when a finding is reported, and how
   int check_interval() const { return check_every; }
   bool check_stops() const { return check_action == 1; }
+  // a finding of size value > 0 is reported when it has doubled since the
+  // last report (a line per check would bury it), or always when it stops
+  bool check_due(double value, double &last) const
+  {
+    if (!(value > 0.0) || !(check_stops() || value > 2.0 * last)) return false;
+    last = value;
+    return true;
+  }
+  // the findings of one check (all ranks): stop with the first, or warn
+  void check_report(const std::vector<std::string> &findings);
 
  protected:
   double **kick;     // per atom: f/m (3), drho/dt, background acceleration (3)
@@ -85,7 +96,7 @@ class FixSPHTVF : public Fix {
   double check_limit;    // largest accepted |rho/rho0 - 1| of a fluid atom
   int check_action;      // warn or stop
   double warned_rho;     // last reported deviation / crossing count
-  bigint warned_cross;
+  double warned_cross;
 
   void save_kick();
   void unstable(int, double drift = 0.0);
