@@ -137,12 +137,15 @@ def main(argv=None):
     if a.cmd == "table":
         from .sweep import collect
         keys = ("beta", "Re", "Lup", "Llo", "Le", "X0", "Y0", "theta0", "res", "tend")
-        print("# " + " ".join(keys) + " motion period y_eq wall_time")
+        from .runner import health_summary
+        print("# " + " ".join(keys) + " motion period y_eq wall_time health")
         for res in collect(a.outdir):
             p, c = res["params"], res["classification"]
             vals = [str(p.get(k, "-")) for k in keys]
+            # results written before the health check have no "health" entry
+            health = health_summary(res["health"]) if "health" in res else "-"
             print(" ".join(vals), c["motion"], c["period"], f"{c['y_eq']:.4f}",
-                  f"{res['wall_time']:.1f}")
+                  f"{res['wall_time']:.1f}", health)
         return 0
     if a.cmd == "plot":
         from . import plots

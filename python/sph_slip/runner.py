@@ -16,6 +16,10 @@ one run: the fixes keep their stored accelerations when LAMMPS skips init); afte
 last two windows of length W of traj.dat (see :func:`steady_state`) and stops
 when they agree within ``tol``. result.json records ``stop`` = "steady" or
 "time_limit", the time reached and the criterion.
+
+Health: result.json's ``health`` lists the findings of the package's health
+check (the WARNING lines of fix sph/tvf and fix rigid/ellipse in log.lammps,
+see :func:`health_findings`); an empty list means the check found nothing.
 """
 import hashlib
 import re
@@ -136,6 +140,49 @@ def steady_state(traj, window, tol, omega_scale=1.0):
     return bool(np.all(diff < tol)), dict(zip(STAT_NAMES, diff.round(6).tolist()))
 
 
+# the health-check lines of fix sph/tvf and fix rigid/ellipse (doc/fix_sph_tvf.rst)
+_HEALTH = [
+    ("density", re.compile(r"step (\d+): the fluid density deviates ([0-9.eE+-]+)% from rho0")),
+    ("wall", re.compile(r"step (\d+): (\d+) fluid atom\(s\) beyond the plane of wall")),
+    ("overlap", re.compile(r"step (\d+): the ellipse overlaps a wall by ([0-9.eE+-]+)")),
+    ("inside", re.compile(r"step (\d+): (\d+) fluid atom\(s\) more than half a spacing inside")),
+]
+
+
+def health_findings(logfile):
+    """The health-check findings in a LAMMPS log file: a list of
+    dict(kind, step, value, line) in log order. kind: 'density' (value: the
+    deviation in percent), 'wall' (fluid atoms beyond a wall plane),
+    'overlap' (depth of the ellipse in a wall), 'inside' (fluid atoms inside
+    the ellipse). A finding is repeated in the log only when it has doubled."""
+    logfile = pathlib.Path(logfile)
+    out = []
+    if not logfile.exists():
+        return out
+    for line in logfile.read_text().splitlines():
+        if not re.match(r"(WARNING|ERROR): Fix (sph/tvf|rigid/ellipse) ", line):
+            continue
+        for kind, pat in _HEALTH:
+            m = pat.search(line)
+            if m:
+                out.append(dict(kind=kind, step=int(m.group(1)), value=float(m.group(2)),
+                                line=line.strip()))
+                break
+    return out
+
+
+def health_summary(findings):
+    """One word per kind for tables: 'ok', or e.g. 'density 6.23%, inside 3'
+    (the largest value of each kind)."""
+    if not findings:
+        return "ok"
+    worst = {}
+    for f in findings:
+        worst[f["kind"]] = max(worst.get(f["kind"], 0.0), f["value"])
+    unit = {"density": "%"}
+    return ", ".join(f"{k} {v:.3g}{unit.get(k, '')}" for k, v in worst.items())
+
+
 def _mpi_comm():
     """The MPI world communicator when running under mpirun with >1 rank."""
     try:
@@ -208,6 +255,7 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         if rank == 0:
             result["classification"] = classify_traj(casedir / "traj.dat",
                                                      **(classify_kw or {})).to_dict()
+            result["health"] = health_findings(casedir / "log.lammps")
             write_json_atomic(casedir / RESULT, result)
         return result
     except Exception as e:  # noqa: BLE001 - recorded, then re-raised

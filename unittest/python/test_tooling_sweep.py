@@ -126,6 +126,36 @@ def test_cli_run_and_list(tmp_path):
     assert len(lines) == 2 and all(line.startswith("todo ") for line in lines)
 
 
+def test_health_findings_reach_result_and_table(tmp_path):
+    """The package's health-check warnings end up in result.json and in the
+    `table` command. beta 1.1 at Re 1 (b/dx 3, t = 1) has the known density
+    excess of doc/stability.rst (3.5% at t = 0.31, 6.7% at t = 1.0, measured
+    from the dumps); beta 1.4 at Re 1 stays below 3% (test_stability's range
+    test) and reports nothing."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith(runner._MPI_ENV_PREFIXES)}
+    runs = tmp_path / "runs"
+    for name, beta in (("tight", 1.1), ("wide", 1.4)):
+        r = subprocess.run([sys.executable, "-m", "sph_slip", "run", "-p", "res=3", "-p", "tend=1.0",
+                            "-p", f"beta={beta}", "-o", str(runs / name)],
+                           capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+    tight = json.loads((runs / "tight" / "result.json").read_text())
+    wide = json.loads((runs / "wide" / "result.json").read_text())
+    assert wide["health"] == []
+    dens = [f for f in tight["health"] if f["kind"] == "density"]
+    assert dens and all(f["value"] > 3.0 for f in dens)
+    assert all(f["line"] in (runs / "tight" / "log.lammps").read_text() for f in tight["health"])
+    # steps ascend and each repeated finding at least doubles (the fix's rule)
+    assert [f["step"] for f in dens] == sorted(f["step"] for f in dens)
+    assert all(b["value"] > 2 * a["value"] for a, b in zip(dens, dens[1:]))
+    r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs)],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    rows = {line.split()[0]: line for line in r.stdout.splitlines()[1:]}
+    assert rows["1.1"].split()[-2:] == ["density", f"{max(f['value'] for f in dens):.3g}%"]
+    assert rows["1.4"].split()[-1] == "ok"
+
+
 def test_failed_case_recorded_and_retried(tmp_path):
     """A case LAMMPS rejects (beta not a number) is reported failed with a
     failed.json and no result.json, does not stop the good case, and is
