@@ -518,8 +518,11 @@ bigint FixRigidEllipse::fluid_inside(double &deepest)
   double dmax = 0.0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & fluidbit)) continue;
-    double d[3] = {x[i][0] - xc[0], x[i][1] - xc[1], 0.0};
-    domain->minimum_image(d);
+    double d[2] = {x[i][0] - xc[0], x[i][1] - xc[1]};
+    // nearest periodic image by hand: Domain::minimum_image() changed its
+    // signature in newer LAMMPS
+    for (int k = 0; k < 2; k++)
+      if (domain->periodicity[k]) d[k] -= domain->prd[k] * std::round(d[k] / domain->prd[k]);
     const double px = c * d[0] + s * d[1], py = c * d[1] - s * d[0];    // body frame
     if ((px / a) * (px / a) + (py / b) * (py / b) >= 1.0) continue;
     double gx, gy;
