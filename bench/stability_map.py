@@ -27,12 +27,15 @@ import os
 import pathlib
 import re
 import subprocess
+import sys
 import time
 
 import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
+sys.path.insert(0, str(ROOT / "python"))
+from sph_slip.runner import parse_health  # noqa: E402
 DECKS = HERE / "stability"
 DIAG = DECKS / "diag.lmp"
 CHANNEL_COMMON = ROOT / "examples" / "common" / "channel.lmp"
@@ -404,13 +407,12 @@ def judge(scene, rc, out, series, tend):
     res["severity"] = ("" if not fails else
                        "hard" if any(f[0] in HARD for f in fails) else "limit")
     res["error_line"] = err.group(0)[:200] if err else ""
-    # what fix sph/tvf's health check (keyword check) said itself: the first
-    # step of each kind of finding, so a silent failure shows whether the
-    # package reported it
+    # what the package's health check (fix sph/tvf keyword check, with fix
+    # rigid/ellipse) said itself: the first step of each kind of finding, so
+    # a silent failure shows whether the package reported it
     said = {}
-    for m in re.finditer(r"^(?:WARNING|ERROR): Fix sph/tvf \S+: step (\d+): (?:the fluid (density)|\d+ fluid "
-                         r"atom\(s\) beyond the plane of (wall))", out, re.M):
-        said.setdefault(m.group(2) or m.group(3), int(m.group(1)))
+    for f in parse_health(out):
+        said.setdefault(f["kind"], f["step"])
     res["reported"] = {k: v * dt if math.isfinite(dt) else None for k, v in said.items()}
     return res
 

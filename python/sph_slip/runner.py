@@ -149,17 +149,14 @@ _HEALTH = [
 ]
 
 
-def health_findings(logfile):
-    """The health-check findings in a LAMMPS log file: a list of
-    dict(kind, step, value, line) in log order. kind: 'density' (value: the
-    deviation in percent), 'wall' (fluid atoms beyond a wall plane),
+def parse_health(text):
+    """The health-check findings in the text of a LAMMPS log or screen output:
+    a list of dict(kind, step, value, line) in order. kind: 'density' (value:
+    the deviation in percent), 'wall' (fluid atoms beyond a wall plane),
     'overlap' (depth of the ellipse in a wall), 'inside' (fluid atoms inside
-    the ellipse). A finding is repeated in the log only when it has doubled."""
-    logfile = pathlib.Path(logfile)
+    the ellipse). A finding is repeated only when it has doubled."""
     out = []
-    if not logfile.exists():
-        return out
-    for line in logfile.read_text().splitlines():
+    for line in text.splitlines():
         if not re.match(r"(WARNING|ERROR): Fix (sph/tvf|rigid/ellipse) ", line):
             continue
         for kind, pat in _HEALTH:
@@ -169,6 +166,12 @@ def health_findings(logfile):
                                 line=line.strip()))
                 break
     return out
+
+
+def health_findings(logfile):
+    """parse_health() of a log file; [] when there is none."""
+    logfile = pathlib.Path(logfile)
+    return parse_health(logfile.read_text()) if logfile.exists() else []
 
 
 def health_summary(findings):
