@@ -374,7 +374,7 @@ double FixSPHTVF::density_deviation(double *where)
   double **x = atom->x;
   double *rho = atom->rho;
   int *mask = atom->mask;
-  const double rho0 = pair->eos.rho0;
+  const double rho0 = pair ? pair->eos.rho0 : 1.0;    // output may come before init()
   struct {
     double value;
     int rank;
@@ -467,27 +467,25 @@ void FixSPHTVF::check_report(const std::vector<std::string> &findings)
 double FixSPHTVF::compute_vector(int n)
 {
   if (n == 0) return update->dt;
+  if (n == 1) return density_deviation(nullptr);
   if (n == 7) {
     double deepest;
     std::string wall;
     return (double) wall_crossings(deepest, wall);
   }
   double **v = atom->v;
-  double *rho = atom->rho, *mass = atom->mass;
+  double *mass = atom->mass;
   int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const double rho0 = pair ? pair->eos.rho0 : 1.0;
   double local = 0.0, global = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double m = mass[type[i]];
-    if (n == 1) local = MAX(local, fabs(rho[i] / rho0 - 1.0));
-    else if (n == 2) local += 0.5 * m * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    if (n == 2) local += 0.5 * m * (v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     else if (n <= 5) local += m * v[i][n - 3];
     else local += 1.0;
   }
-  if (n == 1) MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_MAX, world);
-  else MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_SUM, world);
   if (n == 2) global *= force->mvv2e;
   return global;
 }

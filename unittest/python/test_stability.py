@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES, ROOT, run_lmp
+from sph_slip.runner import parse_health
 
 FLAGSHIP = EXAMPLES / "ellipse" / "in.ellipse"
 ELLIPSE_COMMON = EXAMPLES / "common" / "ellipse_channel.lmp"
@@ -167,10 +168,9 @@ def test_guard_off_on_a_crowded_wall_stops_with_the_unstable_message(tmp_path):
 
 
 def _warning_steps(out, what):
-    """Steps of fix sph/tvf's health-check lines (WARNING or ERROR) about what."""
-    pat = {"density": r"step (\d+): the fluid density deviates ([0-9.eE+-]+)%",
-           "wall": r"step (\d+): (\d+) fluid atom\(s\) beyond the plane of wall"}[what]
-    return [int(m.group(1)) for m in re.finditer(r"^(?:WARNING|ERROR): Fix sph/tvf \S+: " + pat, out, re.M)]
+    """Steps of the health-check lines (WARNING or ERROR) about what
+    ('density' or 'wall'), read with the tooling's parser."""
+    return [f["step"] for f in parse_health(out) if f["kind"] == what]
 
 
 def test_silent_failure_of_the_high_re_channel_is_caught(tmp_path):
