@@ -70,7 +70,7 @@ ln -sfn "$LMP_BUILD/liblammps.so" "$LMP_PYDIR/lammps/liblammps.so"
 
 cat > "$SPH_SLIP_BUILD/env.sh" <<ENV
 # source this file: puts this build's lmp, liblammps and Python modules first
-export PATH="$LMP_BUILD:\$PATH"
+export PATH="$LMP_BUILD:$SPH_SLIP_ROOT/python:\$PATH"
 export LD_LIBRARY_PATH="$LMP_BUILD\${LD_LIBRARY_PATH:+:\$LD_LIBRARY_PATH}"
 export PYTHONPATH="$LMP_PYDIR:$SPH_SLIP_ROOT/python\${PYTHONPATH:+:\$PYTHONPATH}"
 export SPH_SLIP_LMP="$LMP_BUILD/lmp"

@@ -1,7 +1,10 @@
-"""Command line: python3 -m sph_slip {run,sweep,list,classify,table,plot,analyze,levels} ..."""
+"""Command line: python3 -m sph_slip {run,sweep,list,classify,table,plot,analyze,levels} ...
+
+(python/sph-slip runs it with SPH_SLIP_PYTHON, default /usr/bin/python3.)
+A case or a sweep that cannot be run (bad parameters, config or options)
+ends with one line "ERROR: <command>: <reason>" on stderr and status 2."""
 import argparse
 import json
-import pathlib
 import sys
 
 from . import levels
@@ -17,11 +20,17 @@ def _value(s):
     return s
 
 
+def _error(cmd, why):
+    """One line on stderr; status 2, as for argparse's usage errors."""
+    print(f"ERROR: {cmd}: {why}", file=sys.stderr)
+    return 2
+
+
 def _params(pairs):
     out = {}
     for p in pairs or []:
         if "=" not in p:
-            raise SystemExit(f"-p expects key=value, got {p!r}")
+            raise ValueError(f"-p expects key=value, got {p!r}")
         k, v = p.split("=", 1)
         out[k] = _value(v)
     return out
@@ -50,6 +59,9 @@ def main(argv=None):
     s.add_argument("-j", "--jobs", type=int, help="parallel processes (default: [sweep] jobs or 1)")
     s.add_argument("-o", "--outdir", help="sweep directory (default: [sweep] outdir)")
     s.add_argument("--chunk", metavar="I/N", help="run only share I of N (0 <= I < N), round robin")
+    s.add_argument("--timeout", type=float, metavar="SECONDS",
+                   help="stop a case that runs longer and record it failed "
+                        "(default: [sweep] timeout or none)")
     s.add_argument("--no-progress", action="store_true")
 
     ls = sub.add_parser("list", help="print the cases of a config (and whether done)")
@@ -96,26 +108,30 @@ def main(argv=None):
 
     a = ap.parse_args(argv)
     if a.cmd == "run":
-        from .runner import run_case
+        from .runner import check_params, run_case
         steady = dict(window=a.steady[0], tol=a.steady[1]) if a.steady else None
-        params = _params(a.param)
-        if a.level:
-            params["level"] = a.level
-        if a.accuracy is not None:
-            params["accuracy"] = a.accuracy
         try:
-            params = levels.resolve(params)
+            params = _params(a.param)
+            if a.level:
+                params["level"] = a.level
+            if a.accuracy is not None:
+                params["accuracy"] = a.accuracy
+            params = levels.resolve(params)    # once: run_case is told so
+            check_params(params)
         except ValueError as e:
-            raise SystemExit(f"ERROR: run: {e}")
-        res = run_case(params, a.outdir, use_mpi=a.mpi, steady=steady)
+            return _error("run", e)
+        res = run_case(params, a.outdir, use_mpi=a.mpi, steady=steady, resolved=True)
         if res.get("classification"):
             print(json.dumps({k: res[k] for k in ("case", "status", "stop", "wall_time")}
                              | {"motion": res["classification"]["motion"]}))
         return 0
     if a.cmd == "sweep":
-        from .sweep import run_sweep
-        rep = run_sweep(a.config, outdir=a.outdir, jobs=a.jobs, chunk=a.chunk,
-                        progress=not a.no_progress)
+        from .sweep import ConfigError, run_sweep
+        try:
+            rep = run_sweep(a.config, outdir=a.outdir, jobs=a.jobs, chunk=a.chunk,
+                            progress=not a.no_progress, timeout=a.timeout)
+        except ConfigError as e:
+            return _error("sweep", e)
         print(f"{rep['outdir']}: {rep['total']} cases, {len(rep['done'])} run, "
               f"{len(rep['skipped'])} already done, {len(rep['failed'])} failed")
         for d, why in rep["failed"]:
@@ -123,11 +139,12 @@ def main(argv=None):
         return 1 if rep["failed"] else 0
     if a.cmd == "list":
         from . import runner, sweep
-        cfg_path = pathlib.Path(a.config).resolve()
-        cfg = sweep.load_config(cfg_path)
-        out = pathlib.Path(a.outdir) if a.outdir else cfg_path.parent / cfg.get("sweep", {}).get("outdir", "runs")
-        for case in sweep.select_chunk(sweep.expand(cfg), a.chunk):
-            d = out / runner.case_id(case)
+        try:
+            plan = sweep.plan(a.config, outdir=a.outdir, chunk=a.chunk)
+        except sweep.ConfigError as e:
+            return _error("list", e)
+        for case in plan["cases"]:
+            d = plan["outdir"] / runner.case_id(case)
             print(("done " if runner.is_done(d) else "todo ") + json.dumps(case))
         return 0
     if a.cmd == "classify":

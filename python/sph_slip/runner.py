@@ -101,6 +101,100 @@ def deck_default(deck, name):
     return m.group(1) if m else None
 
 
+def _strip_comments(text):
+    """A LAMMPS input without its comments (a # outside quotes ends a line)
+    and with its continuation lines (ending in &) joined."""
+    out, quote, i = [], None, 0
+    while i < len(text):
+        if text.startswith('"""', i) and quote in (None, '"""'):
+            quote = None if quote else '"""'
+            out.append('"""')
+            i += 3
+            continue
+        ch = text[i]
+        if ch == "\n" and quote != '"""':
+            quote = None
+        elif quote is None and ch in "\"'":
+            quote = ch
+        elif quote == ch:
+            quote = None
+        elif quote is None and ch == "#":
+            j = text.find("\n", i)
+            i = len(text) if j < 0 else j
+            continue
+        out.append(ch)
+        i += 1
+    return re.sub(r"&[ \t]*\n", " ", "".join(out))
+
+
+# `variable NAME index ...` at the start of a command or of a quoted command
+# (the branches of an if); -var on the command line overrides exactly these
+_INDEX_VAR = re.compile(r"""(?:^|["'])[ \t]*variable\s+(\w+)\s+index\s+("[^"]*"|'[^']*'|\S+)""", re.M)
+_INCLUDE = re.compile(r"^[ \t]*include\s+(\S+)", re.M)
+_REF = re.compile(r"\$\{(\w+)\}|\$(\w)")
+
+
+def deck_variables(deck=DECK, given=None):
+    """(names, complete): the index-style variables (``variable NAME index
+    ...``) that a deck and the files it includes define, i.e. the names a
+    case may set. ``given`` (e.g. {"common": path}, default the runner's own
+    -var values) resolves ``${...}`` in include paths, relative paths are
+    taken from the including file's directory. complete is False when an
+    include could not be resolved or read: the names are then a subset."""
+    given = dict({"common": str(COMMON), "traj": "traj.dat"} if given is None else given)
+    names, complete, seen = set(), True, set()
+
+    def scan(path):
+        nonlocal complete
+        path = pathlib.Path(path).resolve()
+        if path in seen:
+            return
+        seen.add(path)
+        text = _strip_comments(path.read_text())
+        values = {}
+        for name, value in _INDEX_VAR.findall(text):
+            names.add(name)
+            values.setdefault(name, value.strip("\"'"))
+        values.update(given)
+        for inc in _INCLUDE.findall(text):
+            refs = [a or b for a, b in _REF.findall(inc)]
+            if any(r not in values for r in refs):
+                complete = False
+                continue
+            target = pathlib.Path(_REF.sub(lambda m: str(values[m.group(1) or m.group(2)]), inc))
+            if not target.is_absolute():
+                target = path.parent / target
+            try:
+                scan(target)
+            except OSError:
+                complete = False
+
+    scan(deck)
+    return names, complete
+
+
+def check_params(params, deck=DECK, common=COMMON, known=None):
+    """Refuse parameters the runner sets itself and names the deck (with the
+    files it includes) does not define: LAMMPS would ignore them and run the
+    deck's default. known: deck_variables() already computed. Raises
+    ValueError listing the names the deck defines; when the deck's includes
+    cannot be followed the names are not checked (they cannot be known)."""
+    bad = RESERVED & set(params)
+    if bad:
+        raise ValueError(f"parameters set by the runner itself: {sorted(bad)}")
+    names, complete = known or deck_variables(deck, {"common": str(common), "traj": "traj.dat"})
+    unknown = sorted(set(params) - names)
+    if not unknown or not complete:
+        return
+    import difflib
+    offer = sorted(names - RESERVED, key=str.lower)
+    hints = [f"{u!r} (did you mean {m[0]!r}?)" if (m := difflib.get_close_matches(u, offer, 1))
+             else repr(u) for u in unknown]
+    raise ValueError(f"unknown deck variable{'s' if len(unknown) > 1 else ''} "
+                     f"{', '.join(hints)}: {pathlib.Path(deck).name} and its includes define "
+                     f"{', '.join(offer)}")
+
+
 def window_stats(t, y, theta, omega, omega_scale):
     """Statistics of one window compared by :func:`steady_state`: mean and
     standard deviation of Y/d, of cos 2theta and sin 2theta (the orientation
@@ -197,20 +291,22 @@ def _mpi_comm():
 
 
 def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_kw=None,
-             steady=None):
+             steady=None, resolved=False):
     """Run one case in `casedir`; returns the result dict (also in result.json).
 
     use_mpi: run on the mpi4py world communicator (call under mpirun; every
     rank must call this, rank 0 writes the files).
     steady: None (run to tend) or dict(window=W, tol=e[, check=c]): stop at
-    steady state (module docstring)."""
+    steady state (module docstring).
+    resolved: params already went through levels.resolve (the CLI and the
+    sweep resolve level / accuracy themselves, once); otherwise it is done
+    here. Names the deck does not define are refused (check_params)."""
     from lammps import lammps
     from .classify import classify_traj
 
-    params = levels.resolve(params)    # level / accuracy -> res, dtfrac
-    bad = RESERVED & set(params)
-    if bad:
-        raise ValueError(f"parameters set by the runner itself: {sorted(bad)}")
+    if not resolved:
+        params = levels.resolve(params)    # level / accuracy -> res, dtfrac
+    check_params(params, deck, common)
     casedir = pathlib.Path(casedir).resolve()
     deck, common = pathlib.Path(deck).resolve(), pathlib.Path(common).resolve()
     comm, rank = _mpi_comm() if use_mpi else (None, 0)

@@ -7,6 +7,8 @@ Config (TOML, read with the standard library's tomllib)::
     jobs = 2                 # parallel processes (the command line's --jobs wins)
     steady = { window = 10.0, tol = 0.01 }   # optional: stop each case at steady
                              # state (runner.steady_state), tend stays the limit
+    timeout = 3600           # optional: stop a case after this many seconds and
+                             # record it failed (the command line's --timeout wins)
 
     [defaults]               # shared by every block (scalars or lists)
     res = 5
@@ -29,26 +31,53 @@ dtfrac from the accuracy-cost chart.
 have equal lengths and vary together (e.g. L_up = L_lo, or (X0, Y0, theta0)
 starts). Without [[grid]] the [defaults] alone form one block. Identical
 cases are run once. Each case runs in directory outdir/<case_id>.
+
+Before anything runs, the whole config is checked: TOML syntax, the keys of
+[sweep], the layout of the blocks, zip lengths, level / accuracy, and the
+parameter names against the variables of the deck (runner.check_params);
+a fault raises ConfigError (a ValueError), which the command line prints as
+one line with exit status 2.
 """
-import concurrent.futures as cf
 import itertools
 import multiprocessing as mp
+import multiprocessing.connection
 import pathlib
+import re
+import signal
 import sys
+import time
 import tomllib
 
 from . import levels, runner
+
+
+class ConfigError(ValueError):
+    """A sweep config, or a sweep option, that cannot be run: the command
+    line prints its message as one line and exits with status 2."""
+
+
+# the keys of [sweep] and of its steady table
+SWEEP_KEYS = ("outdir", "jobs", "steady", "timeout")
+STEADY_KEYS = ("window", "tol", "check")
 
 
 def _as_list(v):
     return list(v) if isinstance(v, list) else [v]
 
 
+def _tables(v, what):
+    """A table or an array of tables as a list of dicts."""
+    if isinstance(v, dict):
+        return [v]
+    if isinstance(v, list) and all(isinstance(x, dict) for x in v):
+        return list(v)
+    raise ValueError(f"{what} must be a table or an array of tables, got {v!r}")
+
+
 def expand_block(block):
     """Cases (list of dicts) of one block: product of lists, zip tables zipped."""
     block = dict(block)
-    zips = block.pop("zip", [])
-    zips = [zips] if isinstance(zips, dict) else list(zips)
+    zips = _tables(block.pop("zip", []), "zip")
     axes = []   # each axis: list of partial dicts
     for k, v in block.items():
         axes.append([{k: x} for x in _as_list(v)])
@@ -68,22 +97,21 @@ def expand_block(block):
 
 
 def expand(config):
-    """All cases of a config dict, deduplicated, in a stable order."""
+    """All cases of a config dict, deduplicated, in a stable order; level /
+    accuracy resolved to res and dtfrac here, once (the runner is told so)."""
     unknown = set(config) - {"sweep", "defaults", "grid"}
     if unknown:
-        raise ValueError(f"unknown config sections: {sorted(unknown)}")
+        raise ValueError(f"unknown config sections: {sorted(unknown)} (known: sweep, defaults, grid)")
     defaults = config.get("defaults", {})
-    blocks = config.get("grid") or [{}]
-    if isinstance(blocks, dict):
-        blocks = [blocks]
+    if not isinstance(defaults, dict):
+        raise ValueError(f"defaults must be a table, got {defaults!r}")
+    blocks = _tables(config.get("grid") or [{}], "grid")
     seen, cases = set(), []
     for b in blocks:
         merged = dict(defaults)
         merged.update(b)
         if "zip" in defaults and "zip" in b:
-            dz = defaults["zip"]
-            bz = b["zip"]
-            merged["zip"] = ([dz] if isinstance(dz, dict) else dz) + ([bz] if isinstance(bz, dict) else bz)
+            merged["zip"] = _tables(defaults["zip"], "zip") + _tables(b["zip"], "zip")
         for c in expand_block(merged):
             c = levels.resolve(c)    # level / accuracy -> res, dtfrac
             key = runner.case_id(c)
@@ -93,57 +121,170 @@ def expand(config):
     return cases
 
 
+def _number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def settings(config):
+    """The checked [sweep] table: dict(outdir, jobs, steady, timeout) with
+    None for what it does not give. Unknown keys are errors (ValueError)."""
+    sw = config.get("sweep", {})
+    if not isinstance(sw, dict):
+        raise ValueError(f"[sweep] must be a table, got {sw!r}")
+    unknown = sorted(set(sw) - set(SWEEP_KEYS))
+    if unknown:
+        raise ValueError(f"unknown [sweep] key{'s' if len(unknown) > 1 else ''} "
+                         f"{', '.join(map(repr, unknown))}: known are {', '.join(SWEEP_KEYS)}")
+    out = dict(outdir=sw.get("outdir"), jobs=sw.get("jobs"), steady=sw.get("steady"),
+               timeout=sw.get("timeout"))
+    if out["outdir"] is not None and not isinstance(out["outdir"], str):
+        raise ValueError(f"[sweep] outdir must be a string, got {out['outdir']!r}")
+    if out["jobs"] is not None and not (isinstance(out["jobs"], int) and not
+                                        isinstance(out["jobs"], bool) and out["jobs"] >= 1):
+        raise ValueError(f"[sweep] jobs must be a positive integer, got {out['jobs']!r}")
+    if out["timeout"] is not None and not (_number(out["timeout"]) and out["timeout"] > 0):
+        raise ValueError(f"[sweep] timeout must be a positive number of seconds, "
+                         f"got {out['timeout']!r}")
+    st = out["steady"]
+    if st is not None:
+        if not isinstance(st, dict) or not {"window", "tol"} <= set(st):
+            raise ValueError(f"[sweep] steady needs window and tol (check optional), got {st!r}")
+        bad = sorted(set(st) - set(STEADY_KEYS))
+        if bad:
+            raise ValueError(f"unknown [sweep] steady key(s) {', '.join(map(repr, bad))}: "
+                             f"known are {', '.join(STEADY_KEYS)}")
+        if not all(_number(v) and v > 0 for v in st.values()):
+            raise ValueError(f"[sweep] steady values must be positive numbers, got {st!r}")
+    return out
+
+
 def load_config(path):
-    with open(path, "rb") as f:
-        return tomllib.load(f)
+    """The config dict of a TOML file, with [sweep] and the layout of the
+    blocks checked; ConfigError (a ValueError) names the file and the fault."""
+    try:
+        with open(path, "rb") as f:
+            cfg = tomllib.load(f)
+    except OSError as e:
+        raise ConfigError(f"{path}: cannot read the config: {e.strerror or e}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError(f"{path}: invalid TOML: {e}") from None
+    try:
+        settings(cfg)
+    except ValueError as e:
+        raise ConfigError(f"{path}: {e}") from None
+    return cfg
 
 
 def parse_chunk(chunk):
-    """'i/n' (0 <= i < n) -> (i, n)."""
-    i, n = (int(x) for x in chunk.split("/"))
-    if not 0 <= i < n:
-        raise ValueError(f"chunk {chunk}: need 0 <= i < n")
-    return i, n
+    """'i/n' (0 <= i < n) -> (i, n); ConfigError otherwise."""
+    m = re.fullmatch(r"\s*(\d+)\s*/\s*(\d+)\s*", chunk) if isinstance(chunk, str) else None
+    if not m or not int(m.group(1)) < int(m.group(2)):
+        raise ConfigError(f"--chunk expects I/N with integers 0 <= I < N, got {chunk!r}")
+    return int(m.group(1)), int(m.group(2))
 
 
 def select_chunk(cases, chunk):
     """Round-robin share i of n of the cases (for cluster job arrays)."""
     if chunk is None:
         return cases
-    i, n = parse_chunk(chunk) if isinstance(chunk, str) else chunk
+    i, n = parse_chunk(chunk if isinstance(chunk, str) else f"{chunk[0]}/{chunk[1]}")
     return cases[i::n]
 
 
-def _worker_init():
-    runner.scrub_mpi_env()
-
-
-def _run_one(job):
-    params, casedir, steady = job
-    try:
-        res = runner.run_case(params, casedir, steady=steady)
-        return casedir, "done", res.get("wall_time")
-    except Exception as e:  # noqa: BLE001
-        return casedir, f"failed: {e!r}", None
-
-
-def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True):
-    """Run (or resume) the sweep; returns dict with lists done, skipped, failed."""
-    config_path = pathlib.Path(config_path).resolve()
+def plan(config_path, outdir=None, jobs=None, chunk=None, timeout=None):
+    """Everything a sweep (or `list`) needs, checked before anything runs:
+    dict(outdir, cases (of the chunk), jobs, steady, timeout). Every case of
+    the config, not only the chunk's, is checked against the deck's
+    variables (runner.check_params). Raises ConfigError."""
+    config_path = pathlib.Path(config_path)
     cfg = load_config(config_path)
-    sw = cfg.get("sweep", {})
-    out = pathlib.Path(outdir) if outdir else config_path.parent / sw.get("outdir", "runs")
-    out = out.resolve()
-    jobs = int(jobs or sw.get("jobs", 1))
-    cases = select_chunk(expand(cfg), chunk)
-    steady = sw.get("steady")
-    if steady is not None and not {"window", "tol"} <= set(steady):
-        raise ValueError("[sweep] steady needs window and tol")
+    sw = settings(cfg)
+    try:
+        cases = expand(cfg)
+        known = runner.deck_variables()
+        for c in cases:
+            runner.check_params(c, known=known)
+    except ValueError as e:
+        raise ConfigError(f"{config_path}: {e}") from None
+    cases = select_chunk(cases, chunk)
+    if jobs is not None and not jobs >= 1:
+        raise ConfigError(f"--jobs must be at least 1, got {jobs}")
+    if timeout is not None and not timeout > 0:
+        raise ConfigError(f"--timeout must be a positive number of seconds, got {timeout:g}")
+    out = pathlib.Path(outdir) if outdir else config_path.resolve().parent / (sw["outdir"] or "runs")
+    return dict(outdir=out.resolve(), cases=cases, jobs=int(jobs or sw["jobs"] or 1),
+                steady=sw["steady"], timeout=timeout if timeout is not None else sw["timeout"])
+
+
+def _child(params, casedir, steady, conn):
+    """One case in a fresh (spawned) process; reports (status, detail) on conn."""
+    runner.scrub_mpi_env()
+    try:
+        res = runner.run_case(params, casedir, steady=steady, resolved=True)
+        conn.send(("done", res.get("wall_time")))
+    except Exception as e:  # noqa: BLE001 - recorded by run_case, reported here
+        conn.send(("failed", repr(e)[:4000]))
+    conn.close()
+
+
+def _record_failure(casedir, params, error, wall):
+    """failed.json for a case whose process could not write one itself."""
+    casedir = pathlib.Path(casedir)
+    casedir.mkdir(parents=True, exist_ok=True)
+    runner.write_json_atomic(casedir / runner.FAILED,
+                             dict(params=dict(params), case=casedir.name, status="failed",
+                                  error=error, wall_time=wall))
+
+
+def _stop(proc):
+    """End a case's process: SIGTERM, then SIGKILL after 10 s."""
+    proc.terminate()
+    proc.join(10)
+    if proc.is_alive():
+        proc.kill()
+        proc.join()
+
+
+def _finished(proc, conn, casedir, params, started):
+    """(status, wall) of a case whose process has ended."""
+    proc.join()
+    msg = None
+    try:
+        if conn.poll():
+            msg = conn.recv()
+    except (EOFError, OSError):
+        pass
+    conn.close()
+    if msg is not None:
+        return ("done", msg[1]) if msg[0] == "done" else (f"failed: {msg[1]}", None)
+    if runner.is_done(casedir):
+        return "done", None
+    code = proc.exitcode
+    why = (f"signal {signal.Signals(-code).name}" if code is not None and code < 0
+           and -code in signal.valid_signals() else f"exit code {code}")
+    error = f"the case's process died ({why}) without a result"
+    _record_failure(casedir, params, error, time.time() - started)
+    return f"failed: {error}", None
+
+
+def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, timeout=None):
+    """Run (or resume) the sweep; returns dict with lists done, skipped, failed.
+
+    Each case runs in its own spawned process (fresh interpreter, no
+    inherited MPI state), at most `jobs` at a time. A case that fails (an
+    exception, a crash of its process, or longer than `timeout` seconds
+    from the start of its process, when given: it is then stopped) is
+    recorded with its error in failed.json and in `failed`; the other cases
+    run on, and the next sweep retries it. Raises ConfigError (before
+    running anything) for a config or option that cannot be run."""
+    p = plan(config_path, outdir=outdir, jobs=jobs, chunk=chunk, timeout=timeout)
+    out, cases, jobs, steady, timeout = (p[k] for k in ("outdir", "cases", "jobs", "steady",
+                                                         "timeout"))
     todo, skipped = [], []
     for c in cases:
         d = out / runner.case_id(c)
-        (skipped if runner.is_done(d) else todo).append((c, str(d), steady))
-    report = dict(outdir=str(out), total=len(cases), skipped=[d for _, d, _ in skipped], done=[],
+        (skipped if runner.is_done(d) else todo).append((c, str(d)))
+    report = dict(outdir=str(out), total=len(cases), skipped=[d for _, d in skipped], done=[],
                   failed=[])
     if not todo:
         return report
@@ -152,28 +293,53 @@ def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True):
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=len(cases), initial=len(skipped), unit="case", file=sys.stderr)
-    # spawn: fresh interpreters (no inherited MPI state); one case per child
-    # process, so every case starts clean; a worker that dies (segfault, MPI
-    # abort) breaks the pool: its case and those not yet finished are
-    # reported failed and the next sweep retries them
     ctx = mp.get_context("spawn")
-    with cf.ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=ctx,
-                                initializer=_worker_init, max_tasks_per_child=1) as pool:
-        futs = {pool.submit(_run_one, job): job[1] for job in todo}
-        for fut in cf.as_completed(futs):
-            try:
-                casedir, status, wall = fut.result()
-            except Exception as e:  # noqa: BLE001 - e.g. BrokenProcessPool
-                casedir, status = futs[fut], f"failed: {e!r}"
-            if status == "done":
-                report["done"].append(casedir)
-            else:
-                report["failed"].append((casedir, status))
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix_str(f"{pathlib.Path(casedir).name[:40]} {status[:20]}")
-    if bar is not None:
-        bar.close()
+    pending, running = list(todo), {}    # running: sentinel -> (proc, conn, case, dir, t0)
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                params, d = pending.pop(0)
+                rd, wr = ctx.Pipe(duplex=False)
+                proc = ctx.Process(target=_child, args=(params, d, steady, wr))
+                proc.start()
+                wr.close()
+                running[proc.sentinel] = (proc, rd, params, d, time.time())
+            wait = None
+            if timeout is not None:
+                first = min(t0 for *_, t0 in running.values())
+                wait = max(0.0, first + timeout - time.time())
+            ready = set(mp.connection.wait(list(running), timeout=wait))
+            now = time.time()
+            for key in list(running):
+                proc, rd, params, d, t0 = running[key]
+                if key in ready:
+                    status, _ = _finished(proc, rd, d, params, t0)
+                elif timeout is not None and now - t0 >= timeout:
+                    _stop(proc)
+                    rd.close()
+                    if runner.is_done(d):       # finished just as time ran out
+                        status = "done"
+                    else:
+                        error = (f"timeout: the case ran longer than {timeout:g} s "
+                                 "and was stopped")
+                        _record_failure(d, params, error, time.time() - t0)
+                        status = f"failed: {error}"
+                else:
+                    continue
+                del running[key]
+                if status == "done":
+                    report["done"].append(d)
+                else:
+                    report["failed"].append((d, status))
+                if bar is not None:
+                    bar.update(1)
+                    bar.set_postfix_str(f"{pathlib.Path(d).name[:40]} {status[:20]}")
+    finally:
+        for proc, rd, *_ in running.values():    # interrupted: stop what still runs
+            _stop(proc)
+            rd.close()
+        if bar is not None:
+            bar.close()
     return report
 
 
