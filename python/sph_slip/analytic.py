@@ -84,3 +84,52 @@ def slip_length_from_profile(y, u, wall_y, side, dx, nfit=6, order=2):
     profile extrapolated to zero velocity, L = u_wall / (du/dn)_wall."""
     uw, dudn = near_wall_fit(y, u, wall_y, side, dx, nfit, order)
     return uw / dudn if dudn != 0 else math.inf
+
+
+# ---------------------------------------------------------------------------
+# Curved surfaces with slip (fix sph/slip navier gradient|traction). A slip
+# length L on a convex surface of radius R: the method's form (METHOD.md 3)
+# sets u_s - v_G = L du_t/dn, the traction form u_s - v_G = L (du_t/dn - u_t/R)
+# (relative to the rigid motion), i.e. the shear traction over eta.
+
+def taylor_couette_B(R1, R2, Omega, L, form="gradient"):
+    """Circular Couette flow u_theta = A r + B/r, inner cylinder R1 spinning at
+    Omega with slip length L, outer cylinder R2 at rest without slip
+    (A = -B/R2^2). Returns B; the torque on the inner cylinder per unit length
+    is -4 pi eta B."""
+    if form == "gradient":
+        den = 1.0 / R1 - R1 / R2 ** 2 + L * (1.0 / R1 ** 2 + 1.0 / R2 ** 2)
+    elif form == "traction":
+        den = 1.0 / R1 - R1 / R2 ** 2 + 2.0 * L / R1 ** 2
+    else:
+        raise ValueError(f"form must be gradient or traction, not {form!r}")
+    return Omega * R1 / den
+
+
+def taylor_couette_velocity(r, R1, R2, Omega, L, form="gradient"):
+    """u_theta(r) of taylor_couette_B."""
+    B = taylor_couette_B(R1, R2, Omega, L, form)
+    return -B / R2 ** 2 * r + B / r
+
+
+def spinning_cylinder_torque(R, Omega, L, eta=1.0, form="gradient"):
+    """Torque per unit length on a cylinder of radius R spinning at Omega with
+    slip length L in unbounded fluid at rest (u_theta = C/r): the traction
+    form gives -4 pi eta Omega R^2 / (1 + 2 L/R), the gradient form
+    -4 pi eta Omega R^2 / (1 + L/R)."""
+    k = {"gradient": 1.0, "traction": 2.0}[form]
+    return -4.0 * np.pi * eta * Omega * R ** 2 / (1.0 + k * L / R)
+
+
+def free_cylinder_rotation(gamma, R, L, form="gradient"):
+    """Angular velocity of a torque-free circular cylinder with slip length L
+    at the centre of unbounded simple shear u = gamma y (vorticity -gamma).
+    The strain part exerts no torque on a circle, so the rotational part of
+    the disturbance vanishes and the fluid at the surface turns at -gamma/2:
+    with the traction form the body does too; with the gradient form
+    -gamma/2 R - Omega R = L (-gamma/2), so Omega = -gamma/2 (1 - L/R)."""
+    if form == "traction":
+        return -0.5 * gamma
+    if form == "gradient":
+        return -0.5 * gamma * (1.0 - L / R)
+    raise ValueError(f"form must be gradient or traction, not {form!r}")

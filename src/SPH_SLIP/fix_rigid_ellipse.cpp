@@ -17,6 +17,7 @@
 #include "modify.h"
 #include "neighbor.h"
 #include "pair_sph_tvf.h"
+#include "sph_ellipse.h"
 #include "sph_slip_compat.h"
 #include "update.h"
 
@@ -247,7 +248,7 @@ void FixRigidEllipse::set_body_coords()
     const double px = c * dx + s * dy, py = -s * dx + c * dy;
     if ((px / a) * (px / a) + (py / b) * (py / b) > 1.0 + 1e-9) outside++;
     double gx, gy;
-    nearest_point(px, py, gx, gy);
+    SPHEllipse::nearest_point(a, b, px, py, gx, gy);
     double nx = gx / (a * a), ny = gy / (b * b);
     const double len = sqrt(nx * nx + ny * ny);
     nx /= len;
@@ -271,50 +272,6 @@ void FixRigidEllipse::set_body_coords()
     error->all(FLERR, "Fix rigid/ellipse {}: {} particles lie outside the declared ellipse a={} b={}", id,
                anyout, a, b);
   body_set = 1;
-}
-
-/* ----------------------------------------------------------------------
-   nearest point on the ellipse (x/a)^2 + (y/b)^2 = 1 to an inside point:
-   bisection on the Lagrange multiplier t in (-min(a,b)^2, 0] (robust)
-------------------------------------------------------------------------- */
-
-void FixRigidEllipse::nearest_point(double px, double py, double &gx, double &gy) const
-{
-  // work with a >= b and in the first quadrant, map back at the end
-  const int swap = b > a;
-  double A = swap ? b : a, B = swap ? a : b;
-  double x = fabs(swap ? py : px), y = fabs(swap ? px : py);
-  double ex, ey;
-  if (y < 1e-14 * B) {
-    const double lim = (A * A - B * B) / A;
-    if (x < lim) {
-      ex = A * A * x / (A * A - B * B);
-      ey = B * sqrt(fmax(0.0, 1.0 - (ex / A) * (ex / A)));
-    } else
-      ex = A, ey = 0.0;
-  } else {
-    double lo = -B * B + 1e-14 * B * B, hi = 0.0;
-    auto F = [&](double t) {
-      const double u = A * x / (t + A * A), v = B * y / (t + B * B);
-      return u * u + v * v - 1.0;
-    };
-    if (F(hi) > 0.0) {    // outside point: the root is at t > 0
-      lo = 0.0;
-      hi = (A + sqrt(x * x + y * y)) * (A + sqrt(x * x + y * y));
-    }
-    for (int it = 0; it < 100; it++) {
-      const double mid = 0.5 * (lo + hi);
-      if (F(mid) > 0.0) lo = mid;
-      else hi = mid;
-    }
-    const double t = 0.5 * (lo + hi);
-    ex = A * A * x / (t + A * A);
-    ey = B * B * y / (t + B * B);
-  }
-  ex = copysign(ex, swap ? py : px);
-  ey = copysign(ey, swap ? px : py);
-  gx = swap ? ey : ex;
-  gy = swap ? ex : ey;
 }
 
 /* ----------------------------------------------------------------------
@@ -362,6 +319,11 @@ void FixRigidEllipse::surface_point(int i, const double *x, double *n, double *x
   ag[0] = acc[0] - alpha * gy - omega * omega * gx;
   ag[1] = acc[1] + alpha * gx - omega * omega * gy;
   ag[2] = 0.0;
+}
+
+double FixRigidEllipse::curvature(int i) const
+{
+  return SPHEllipse::curvature(a, b, body[i][2], body[i][3]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -526,7 +488,7 @@ bigint FixRigidEllipse::fluid_inside(double &deepest)
     const double px = c * d[0] + s * d[1], py = c * d[1] - s * d[0];    // body frame
     if ((px / a) * (px / a) + (py / b) * (py / b) >= 1.0) continue;
     double gx, gy;
-    nearest_point(px, py, gx, gy);
+    SPHEllipse::nearest_point(a, b, px, py, gx, gy);
     const double depth = sqrt((px - gx) * (px - gx) + (py - gy) * (py - gy));
     if (depth <= 0.5 * spacing) continue;
     count++;

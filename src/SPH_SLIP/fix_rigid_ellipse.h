@@ -44,6 +44,8 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   void end_of_step() override;
 
   void surface_point(int, const double *, double *, double *, double &, double *, double *) override;
+  double spin() const override { return omega; }
+  double curvature(int) const override;
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -95,7 +97,6 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   void set_body_coords();
   void place_particles();
   void wall_repulsion();
-  void nearest_point(double px, double py, double &gx, double &gy) const;
 };
 
 }    // namespace LAMMPS_NS

@@ -28,15 +28,18 @@ using namespace FixConst;
    fix ID group sph/slip plane px py pz nx ny nz [slip L|inf]
                         [velocity vx vy vz] [guard g]
    fix ID group sph/slip surface fixID [slip L|inf] [guard g]
+   fix ID group sph/slip cylinder cx cy R [slip L|inf] [guard g]
+   all forms: [navier gradient|traction]
 ------------------------------------------------------------------------- */
 
 FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), slip(0.0), guard(0.5), moving(0), surface_id(nullptr), surface(nullptr),
+    Fix(lmp, narg, arg), slip(0.0), guard(0.5), traction(0), moving(0), cylinder(0), radius(0.0),
+    surface_id(nullptr), surface(nullptr),
     hub(nullptr), pair(nullptr), list(nullptr), warned(0)
 {
   slipsum[0] = slipsum[1] = 0.0;
   if (!atom->rho_flag) error->all(FLERR, "Fix sph/slip requires atom_style sph");
-  for (int k = 0; k < 3; k++) point[k] = normal[k] = vwall[k] = 0.0;
+  for (int k = 0; k < 3; k++) point[k] = normal[k] = vwall[k] = center[k] = 0.0;
   stats[0] = stats[1] = stats[3] = 0.0;
   stats[2] = INFINITY;
 
@@ -61,6 +64,23 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, "Fix sph/slip: plane normal must lie in the xy plane in 2d");
       have_geometry = 1;
       iarg += 7;
+    } else if (strcmp(key, "cylinder") == 0) {
+      need(3);
+      if (domain->dimension != 2) error->all(FLERR, "Fix sph/slip: cylinder is for 2d simulations");
+      center[0] = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      center[1] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      radius = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      if (!(radius > 0.0) || !std::isfinite(radius))
+        error->all(FLERR, "Fix sph/slip: cylinder radius {} must be > 0 and finite", arg[iarg + 3]);
+      cylinder = 1;
+      have_geometry = 1;
+      iarg += 4;
+    } else if (strcmp(key, "navier") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "gradient") == 0) traction = 0;
+      else if (strcmp(arg[iarg + 1], "traction") == 0) traction = 1;
+      else error->all(FLERR, "Fix sph/slip: navier {} must be gradient or traction", arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(key, "surface") == 0) {
       need(1);
       surface_id = utils::strdup(arg[iarg + 1]);
@@ -87,7 +107,15 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
     } else
       error->all(FLERR, "Illegal fix sph/slip command: unknown keyword {}", key);
   }
-  if (!have_geometry) error->all(FLERR, "Fix sph/slip needs a plane or a surface keyword");
+  if (!have_geometry) error->all(FLERR, "Fix sph/slip needs a plane, cylinder or surface keyword");
+  if ((surface_id != nullptr) + cylinder + (normal[0] != 0.0 || normal[1] != 0.0 || normal[2] != 0.0) > 1)
+    error->all(FLERR, "Fix sph/slip: plane, cylinder and surface exclude each other");
+  if (cylinder && moving) error->all(FLERR, "Fix sph/slip: velocity is for plane walls, not a cylinder");
+  // inside a cylinder the traction condition reads u_s (1 - L/R) = L du_t/dn:
+  // no finite extrapolation for L >= R
+  if (cylinder && traction && !(slip < radius))
+    error->all(FLERR, "Fix sph/slip: navier traction inside a cylinder needs slip < R = {} (slip {})",
+               radius, slip);
   if (surface_id && moving)
     error->all(FLERR, "Fix sph/slip: velocity is for plane walls; a surface fix moves its own particles");
   if (moving) {
@@ -227,6 +255,20 @@ void FixSPHSlip::initial_integrate(int /*vflag*/)
 void FixSPHSlip::surface_point(int, const double *x, double *n, double *xg, double &depth,
                                double *vg, double *ag)
 {
+  if (cylinder) {    // fluid inside: the normal points to the axis
+    const double rx = x[0] - center[0], ry = x[1] - center[1];
+    const double r = sqrt(rx * rx + ry * ry);
+    const double ux = r > 0.0 ? rx / r : 1.0, uy = r > 0.0 ? ry / r : 0.0;
+    n[0] = -ux;
+    n[1] = -uy;
+    xg[0] = center[0] + radius * ux;
+    xg[1] = center[1] + radius * uy;
+    n[2] = 0.0;
+    xg[2] = x[2];
+    depth = r - radius;
+    for (int k = 0; k < 3; k++) vg[k] = ag[k] = 0.0;
+    return;
+  }
   depth = (point[0] - x[0]) * normal[0] + (point[1] - x[1]) * normal[1] + (point[2] - x[2]) * normal[2];
   for (int k = 0; k < 3; k++) {
     n[k] = normal[k];
@@ -306,20 +348,50 @@ void FixSPHSlip::update_boundary()
       dE = dEmin;
       nguard += 1.0;
     }
-    double ct, cg;    // tangential weights of v_E and v_G
-    if (freeslip) ct = 1.0, cg = 0.0;
-    else ct = (slip - depth) / (slip + dE), cg = (dE + depth) / (slip + dE);
-    const double vn = -(depth / dE) * (vEn - vGn) + vGn;
-    // slip velocity at G: the Navier profile between E and the surface,
-    // u(0) - v_G = L/(L + d_E) (v_E - v_G) (tangential; v_E - v_G free slip)
-    {
+    if (!traction) {
+      double ct, cg;    // tangential weights of v_E and v_G
+      if (freeslip) ct = 1.0, cg = 0.0;
+      else ct = (slip - depth) / (slip + dE), cg = (dE + depth) / (slip + dE);
+      const double vn = -(depth / dE) * (vEn - vGn) + vGn;
+      // slip velocity at G: the Navier profile between E and the surface,
+      // u(0) - v_G = L/(L + d_E) (v_E - v_G) (tangential; v_E - v_G free slip)
       const double cs = freeslip ? 1.0 : slip / (slip + dE);
       const double ut = (vE[1] - vg[1]) * n[0] - (vE[0] - vg[0]) * n[1];    // . t, t = (-n_y, n_x)
       sus += sw * cs * ut;
       sws += sw;
+      for (int k = 0; k < 3; k++)
+        vaux[i][k] = ct * (vE[k] - vEn * n[k]) + cg * (vg[k] - vGn * n[k]) + vn * n[k];
+    } else {
+      // traction form: w = v - V_rigid, the fluid velocity relative to the
+      // solid's rigid motion V_rigid(x) = v_G + omega z x (x - G), obeys
+      // w_s = L (dw_t/dn - kappa w_s) at G (the shear traction of a rigid
+      // surface of curvature kappa); linear in the normal distance between
+      // i and E: w_i = (L - d_i q)/(L + d_E q) w_E^t - (d_i/d_E) w_E^n,
+      // q = 1 + kappa L (free slip: (1 - d_i kappa)/(1 + d_E kappa))
+      const double om = surface->spin(), kap = surface->curvature(i);
+      double wE[3], ri[3];
+      const double eE[3] = {sx[0] * inv - xg[0], sx[1] * inv - xg[1], 0.0};
+      for (int k = 0; k < 3; k++) ri[k] = xi[k] - xg[k];
+      wE[0] = vE[0] - vg[0] + om * eE[1];
+      wE[1] = vE[1] - vg[1] - om * eE[0];
+      wE[2] = vE[2] - vg[2];
+      const double wEn = wE[0] * n[0] + wE[1] * n[1] + wE[2] * n[2];
+      double ct, cs;    // w_i^t / w_E^t and w_s / w_E^t
+      if (freeslip) {
+        ct = (1.0 - depth * kap) / (1.0 + dE * kap);
+        cs = 1.0 / (1.0 + dE * kap);
+      } else {
+        const double q = 1.0 + kap * slip, den = slip + dE * q;
+        ct = (slip - depth * q) / den;
+        cs = slip / den;
+      }
+      const double cn = -depth / dE;
+      const double ut = wE[1] * n[0] - wE[0] * n[1];
+      sus += sw * cs * ut;
+      sws += sw;
+      const double vr[3] = {vg[0] - om * ri[1], vg[1] + om * ri[0], vg[2]};
+      for (int k = 0; k < 3; k++) vaux[i][k] = vr[k] + ct * (wE[k] - wEn * n[k]) + cn * wEn * n[k];
     }
-    for (int k = 0; k < 3; k++)
-      vaux[i][k] = ct * (vE[k] - vEn * n[k]) + cg * (vg[k] - vGn * n[k]) + vn * n[k];
     double p = sp;
     for (int k = 0; k < 3; k++) p += (g[k] - ag[k]) * sr[k];
     rho[i] = eos.density(p * inv);

@@ -38,15 +38,17 @@ class FixSPHSlip : public Fix, public SPHSurface {
   // called by fix sph/tvf before the force: artificial velocity, density
   void update_boundary();
 
-  // plane wall geometry (used when no other surface is attached)
+  // plane wall or cylindrical container geometry (used when no other
+  // surface is attached)
   void surface_point(int, const double *, double *, double *, double &, double *, double *) override;
+  double curvature(int) const override { return cylinder ? -1.0 / radius : 0.0; }
 
   // the ID of the fix that describes this surface, or nullptr for a plane
   const char *surface_fix() const { return surface_id; }
   // a plane wall: its point and outward normal (false for other surfaces)
   bool plane(double *p, double *n) const
   {
-    if (surface_id) return false;
+    if (surface_id || cylinder) return false;
     for (int k = 0; k < 3; k++) p[k] = point[k], n[k] = normal[k];
     return true;
   }
@@ -58,9 +60,12 @@ class FixSPHSlip : public Fix, public SPHSurface {
 
   double slip;       // slip length L_s (INFINITY = free slip)
   double guard;      // lower bound of d_E in units of the kernel's h (0 = off)
+  int traction;      // Navier condition on the traction (1) or on du_t/dn (0, METHOD)
 
  protected:
   double point[3], normal[3], vwall[3];
+  int cylinder;          // a resting cylindrical container (fluid inside, 2D)
+  double center[3], radius;
   int moving;
   char *surface_id;
   SPHSurface *surface;

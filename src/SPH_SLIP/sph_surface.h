@@ -22,6 +22,14 @@ class SPHSurface {
   // all 3-vectors (z = 0 in 2D)
   virtual void surface_point(int i, const double *x, double *n, double *xg, double &depth,
                              double *vg, double *ag) = 0;
+
+  // rigid motion beyond the velocity at G, for the traction form of the
+  // Navier condition (fix sph/slip navier traction): the solid's angular
+  // velocity about z (2D), so that its velocity at x is
+  // v_G + omega z x (x - G), and the curvature of the surface at G of
+  // particle i, positive where the solid is convex towards the fluid
+  virtual double spin() const { return 0.0; }
+  virtual double curvature(int /*i*/) const { return 0.0; }
 };
 
 }    // namespace LAMMPS_NS

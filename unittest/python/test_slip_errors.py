@@ -13,7 +13,7 @@ SETUP = [
 ]
 
 CASES = [
-    ("fix w wall sph/slip slip 0.1", "needs a plane or a surface keyword"),
+    ("fix w wall sph/slip slip 0.1", "needs a plane, cylinder or surface keyword"),
     ("fix w wall sph/slip plane 0 -0.5 0 0 0 0", "plane normal must not be zero"),
     ("fix w wall sph/slip plane 0 -0.5 0 0 0 1", "normal must lie in the xy plane in 2d"),
     ("fix w wall sph/slip plane 0 -0.5 0 0 1 0 slip -1", "slip length -1 must be >= 0"),
@@ -31,6 +31,24 @@ CASES = [
     ("fix b wall rigid/ellipse 0.05 0.05 0.25 -0.55 0\nfix s wall sph/slip surface b\nrun 0",
      "particles lie outside the declared ellipse"),
     ("fix b wall rigid/ellipse 1 1 0.25 -0.55 0\nrun 0", "needs a fix sph/slip on its group with 'surface b'"),
+    # the Navier forms and the cylindrical container
+    ("fix w wall sph/slip plane 0 -0.5 0 0 1 0 navier shear", "navier shear must be gradient or traction"),
+    ("fix w wall sph/slip plane 0 -0.5 0 0 1 0 navier", "keyword navier needs 1 value"),
+    ("fix w wall sph/slip cylinder 0 0 -1", "cylinder radius -1 must be > 0 and finite"),
+    ("fix w wall sph/slip cylinder 0 0 1e400", "cylinder radius 1e400 must be > 0 and finite"),
+    ("fix w wall sph/slip cylinder 0 0", "keyword cylinder needs 3 value"),
+    ("fix w wall sph/slip cylinder 0 0 1 plane 0 -0.5 0 0 1 0", "plane, cylinder and surface exclude each other"),
+    ("fix w wall sph/slip cylinder 0 0 1 velocity 1 0 0", "velocity is for plane walls, not a cylinder"),
+    ("fix w wall sph/slip cylinder 0 0 1 slip 1 navier traction", "needs slip < R = 1 (slip 1)"),
+    ("fix w wall sph/slip cylinder 0 0 1 slip inf navier traction", "needs slip < R = 1 (slip inf)"),
+    # create_ellipse_band
+    ("create_ellipse_band 3 0.2 0.1 0.25 0 0 0.05 0.15", "atom type 3 is not between 1 and 2"),
+    ("create_ellipse_band 1 0.2 0 0.25 0 0 0.05 0.15", "b 0 must be > 0 and finite"),
+    ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.06 0.15", "dx 0.06 is more than half the smaller semi-axis"),
+    ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.05 -1", "depth -1 must be > 0 and finite"),
+    ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.05", "expected type a b xc yc theta dx depth, got 7"),
+    ("create_ellipse_band 1 0.2 0.1 0.25 0.6 0 0.02 0.06",
+     "the ellipse leaves the box along a non-periodic direction"),
 ]
 
 
@@ -43,6 +61,46 @@ def test_error_message(lammps_module, bad, expect):
     with pytest.raises(Exception) as err:
         lmp.command(lines[-1])
     assert expect in str(err.value), str(err.value)
+
+
+def test_create_ellipse_band_geometry(lammps_module):
+    """create_ellipse_band 0.5 x 0.25, dx 0.025, depth 3 dx, centred on the
+    periodic boundary x = +-1: every particle lies inside the ellipse at
+    (k + 1/2) dx below the surface (within 1e-9) for k = 0, 1, 2 (the third
+    layer is left out where the radius of curvature b^2/a = 0.125 is below its
+    depth); neighbours along a layer are dx apart within 15%, no two
+    particles are closer than 0.8 dx; unwrapped by the image flags, the band
+    is whole around the centre."""
+    import numpy as np
+    lmp = lammps_module
+    dx = 0.025
+    lmp.commands_list(["units lj", "dimension 2", "atom_style sph", "boundary p p p",
+                       "region box block -1 1 -1 1 -0.0125 0.0125 units box", "create_box 1 box",
+                       f"create_ellipse_band 1 0.5 0.25 0.95 0.3 30 {dx} {3 * dx}", "mass * 1"])
+    n = lmp.get_natoms()
+    x = np.array(lmp.gather_atoms("x", 1, 3)[:]).reshape(n, 3)
+    img = np.array(lmp.gather_atoms("image", 0, 1)[:])
+    ix = (img & 1023) - 512
+    xu = x[:, 0] + 2.0 * ix
+    assert (x[:, 0] < -0.5).any() and np.all(xu > 0.4)  # wrapped across x = 1, whole unwrapped
+    th = np.radians(30)
+    px = (xu - 0.95) * np.cos(th) + (x[:, 1] - 0.3) * np.sin(th)
+    py = -(xu - 0.95) * np.sin(th) + (x[:, 1] - 0.3) * np.cos(th)
+    # distance to the ellipse by dense sampling of its boundary
+    t = np.linspace(0, 2 * np.pi, 20001)
+    ex, ey = 0.5 * np.cos(t), 0.25 * np.sin(t)
+    dist = np.sqrt((px[:, None] - ex[None, :]) ** 2 + (py[:, None] - ey[None, :]) ** 2).min(axis=1)
+    assert np.all((px / 0.5) ** 2 + (py / 0.25) ** 2 < 1)
+    layer = np.rint(dist / dx - 0.5)
+    assert set(layer.astype(int)) == {0, 1, 2}
+    assert np.abs(dist - (layer + 0.5) * dx).max() < 2e-4 * dx  # sampling error of the check
+    d = np.sqrt(((np.c_[px, py][:, None, :] - np.c_[px, py][None, :, :]) ** 2).sum(-1))
+    np.fill_diagonal(d, np.inf)
+    assert d.min() > 0.8 * dx
+    for k in (0, 1):  # closed layers: nearest neighbour in the layer about dx
+        m = layer == k
+        nn = d[np.ix_(m, m)].min(axis=1)
+        assert np.abs(nn / dx - 1).max() < 0.15, (k, nn.min() / dx, nn.max() / dx)
 
 
 def test_thin_band_warns(tmp_path):
