@@ -7,6 +7,8 @@ Cases (unittest/python/decks/in.cylinder_couette and examples/ellipse/in.ellipse
   jeffery    free 2:1 ellipse (a = 0.5, b/dx = 5), walls at 6 a, period 20 a,
              gamma = 0.6, to t = 21 (past theta = -3 pi/2)
   jeffery_slip  the same with slip length L_e = 0.2 a on the ellipse, to t = 8
+             (fitted band, the scene's default with slip); jeffery_slip_traction
+             the same with navier traction
   wall_on / wall_off  beta = 1.1, free slip on the upper wall, the ellipse
              pressed onto the lower wall by a force of 40, with and without the
              wall interaction, to t = 1.2
@@ -37,6 +39,8 @@ CASES = {
     "cylinder": (COUETTE, dict(beta=10, Lfac=20, U=1.0, tend=4)),
     "jeffery": (COUETTE, dict(alpha=2, beta=6, Lfac=20, U=1.8, tend=21)),
     "jeffery_slip": (COUETTE, dict(alpha=2, beta=6, Lfac=20, U=1.8, Le=0.2, tend=8)),
+    "jeffery_slip_traction": (COUETTE, dict(alpha=2, beta=6, Lfac=20, U=1.8, Le=0.2, tend=8,
+                                            slip_opts="navier traction")),
     "wall_on": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2, body_opts="force 0 -40")),
     "wall_off": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2,
                                 body_opts="force 0 -40 repulsion no wall/sph no")),
@@ -131,6 +135,9 @@ def main():
     print(f"jeffery_slip (L_e = 0.2 a): |Omega| max {np.abs(trs[:, 3]).max():.4f} "
           f"(no slip {np.abs(W[t <= trs[-1, 0]]).max():.4f}); theta at t = {trs[-1, 0]:.1f}: "
           f"{ths[-1]:.3f} (no slip {np.interp(trs[-1, 0], t, th):.3f})")
+    trt = np.loadtxt(work / "jeffery_slip_traction" / "traj.dat", comments="#")
+    print(f"jeffery_slip_traction: |Omega| max {np.abs(trt[:, 3]).max():.4f}; "
+          f"theta at t = {trt[-1, 0]:.1f}: {theta_of(trt)[-1]:.3f}")
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.4))
     tj = np.linspace(0, t[-1], 400)
     axs[0].plot(t, th, label="SPH_SLIP, no slip")

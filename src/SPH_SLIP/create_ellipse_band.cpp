@@ -61,7 +61,13 @@ void CreateEllipseBand::command(int narg, char **arg)
   // of each valid segment is spaced uniformly.
   constexpr int NPHI = 1 << 14;
   const double dphi = 2.0 * M_PI / NPHI;
-  const int nlayer = (int) ceil(depth / dx - 0.5 - 1e-9);
+  // layers at (k + 1/2) dx shallower than depth, and within the smaller
+  // semi-axis (beyond it they would cross the centre)
+  const double fit = std::min(ceil(depth / dx - 0.5 - 1e-9), ceil(std::min(a, b) / dx - 0.5 - 1e-9));
+  if (fit < 1.0)
+    error->all(FLERR, "create_ellipse_band: depth {} holds no layer (the first is at dx/2 = {})", arg[7],
+               0.5 * dx);
+  const int nlayer = (int) fit;
   std::vector<double> px, py, pdepth;
   for (int k = 0; k < nlayer; k++) {
     const double s = (k + 0.5) * dx;
@@ -115,7 +121,9 @@ void CreateEllipseBand::command(int narg, char **arg)
     }
   }
   // keep a candidate only where its layer depth is its distance to the
-  // surface (not inside a fold), and not within half a spacing of one kept
+  // surface (not inside a fold), and not within 0.7 dx of one kept (where
+  // layers fold at slender tips they crowd; regular neighbours are about dx
+  // apart)
   std::vector<int> keep;
   for (size_t i = 0; i < px.size(); i++) {
     double gx, gy;
@@ -124,7 +132,7 @@ void CreateEllipseBand::command(int narg, char **arg)
     if (dist < pdepth[i] - 0.25 * dx) continue;
     bool close = false;
     for (int j : keep)
-      if ((px[i] - px[j]) * (px[i] - px[j]) + (py[i] - py[j]) * (py[i] - py[j]) < 0.25 * dx * dx) {
+      if ((px[i] - px[j]) * (px[i] - px[j]) + (py[i] - py[j]) * (py[i] - py[j]) < 0.49 * dx * dx) {
         close = true;
         break;
       }
@@ -137,7 +145,8 @@ void CreateEllipseBand::command(int narg, char **arg)
   const double c = cos(th), s = sin(th);
   const double *sublo = domain->sublo, *subhi = domain->subhi;
   for (int i : keep) {
-    double x[3] = {xc + c * px[i] - s * py[i], yc + s * px[i] + c * py[i], 0.5 * (domain->boxlo[2] + domain->boxhi[2])};
+    // z = 0 in 2d, as create_atoms places the fluid
+    double x[3] = {xc + c * px[i] - s * py[i], yc + s * px[i] + c * py[i], 0.0};
     imageint image = ((imageint) IMGMAX << IMG2BITS) | ((imageint) IMGMAX << IMGBITS) | IMGMAX;
     domain->remap(x, image);
     if (x[0] < domain->boxlo[0] || x[0] >= domain->boxhi[0] || x[1] < domain->boxlo[1] ||
@@ -149,6 +158,9 @@ void CreateEllipseBand::command(int narg, char **arg)
       atom->image[atom->nlocal - 1] = image;
     }
   }
+  if (!(domain->boxlo[2] <= 0.0 && 0.0 < domain->boxhi[2]))
+    error->all(FLERR, "create_ellipse_band: the box must contain z = 0 (2d)");
+  if (keep.empty()) error->all(FLERR, "create_ellipse_band: no particle fits the band");
   atom->data_fix_compute_variable(nprev, atom->nlocal);
 
   bigint nblocal = atom->nlocal, before = atom->natoms;

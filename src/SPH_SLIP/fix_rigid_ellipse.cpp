@@ -106,7 +106,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   vector_flag = 1;
-  size_vector = 13;
+  size_vector = 14;
   global_freq = 1;
   extvector = 0;
   maxexchange = NBODY;
@@ -527,7 +527,7 @@ void FixRigidEllipse::end_of_step()
 
 double FixRigidEllipse::compute_vector(int n)
 {
-  const double out[13] = {xc[0],
+  const double out[14] = {xc[0],
                           xc[1],
                           theta,
                           vc[0],
@@ -539,7 +539,8 @@ double FixRigidEllipse::compute_vector(int n)
                           gap[0],
                           gap[1],
                           (double) repulsion_active,
-                          (double) wallsph_active};
+                          (double) wallsph_active,
+                          tcorr};
   return out[n];
 }
 

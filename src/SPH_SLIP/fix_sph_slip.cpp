@@ -72,6 +72,8 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
       radius = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
       if (!(radius > 0.0) || !std::isfinite(radius))
         error->all(FLERR, "Fix sph/slip: cylinder radius {} must be > 0 and finite", arg[iarg + 3]);
+      if (!std::isfinite(center[0]) || !std::isfinite(center[1]))
+        error->all(FLERR, "Fix sph/slip: cylinder axis {} {} must be finite", arg[iarg + 1], arg[iarg + 2]);
       cylinder = 1;
       have_geometry = 1;
       iarg += 4;
@@ -111,11 +113,14 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
   if ((surface_id != nullptr) + cylinder + (normal[0] != 0.0 || normal[1] != 0.0 || normal[2] != 0.0) > 1)
     error->all(FLERR, "Fix sph/slip: plane, cylinder and surface exclude each other");
   if (cylinder && moving) error->all(FLERR, "Fix sph/slip: velocity is for plane walls, not a cylinder");
-  // inside a cylinder the traction condition reads u_s (1 - L/R) = L du_t/dn:
-  // no finite extrapolation for L >= R
-  if (cylinder && traction && !(slip < radius))
-    error->all(FLERR, "Fix sph/slip: navier traction inside a cylinder needs slip < R = {} (slip {})",
-               radius, slip);
+  // the circle is taken as it is: no periodic image
+  if (cylinder) {
+    const double *lo = domain->boxlo, *hi = domain->boxhi;
+    if (center[0] - radius < lo[0] || center[0] + radius > hi[0] || center[1] - radius < lo[1] ||
+        center[1] + radius > hi[1])
+      error->all(FLERR, "Fix sph/slip: cylinder {} {} {} must lie inside the box", center[0], center[1],
+                 radius);
+  }
   if (surface_id && moving)
     error->all(FLERR, "Fix sph/slip: velocity is for plane walls; a surface fix moves its own particles");
   if (moving) {
@@ -126,7 +131,7 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
   }
 
   vector_flag = 1;
-  size_vector = 4;
+  size_vector = 7;
   global_freq = 1;
   extvector = 0;
 }
@@ -357,8 +362,9 @@ void FixSPHSlip::update_boundary()
       // u(0) - v_G = L/(L + d_E) (v_E - v_G) (tangential; v_E - v_G free slip)
       const double cs = freeslip ? 1.0 : slip / (slip + dE);
       const double ut = (vE[1] - vg[1]) * n[0] - (vE[0] - vg[0]) * n[1];    // . t, t = (-n_y, n_x)
-      sus += sw * cs * ut;
-      sws += sw;
+      const double ws = slip_weight(depth, surface->curvature(i));
+      sus += ws * cs * ut;
+      sws += ws;
       for (int k = 0; k < 3; k++)
         vaux[i][k] = ct * (vE[k] - vEn * n[k]) + cg * (vg[k] - vGn * n[k]) + vn * n[k];
     } else {
@@ -387,8 +393,9 @@ void FixSPHSlip::update_boundary()
       }
       const double cn = -depth / dE;
       const double ut = wE[1] * n[0] - wE[0] * n[1];
-      sus += sw * cs * ut;
-      sws += sw;
+      const double ws = slip_weight(depth, kap);
+      sus += ws * cs * ut;
+      sws += ws;
       const double vr[3] = {vg[0] - om * ri[1], vg[1] + om * ri[0], vg[2]};
       for (int k = 0; k < 3; k++) vaux[i][k] = vr[k] + ct * (wE[k] - wEn * n[k]) + cn * wEn * n[k];
     }
@@ -404,6 +411,23 @@ void FixSPHSlip::update_boundary()
   stats[3] = depthmax;
 }
 
+/* ----------------------------------------------------------------------
+   weight of a particle's slip estimate in the surface mean: the surface
+   length it stands for, over the band's layers. A layer at depth d parallel
+   to a surface of curvature kappa holds (1 - d kappa) particles per unit
+   length of the surface for each unit of its own length, so each counts
+   1/(1 - d kappa) (a body-fitted band: uniform per unit of surface, as the
+   circulation integral needs); shallow layers, whose E is best defined,
+   count more, by the kernel at the depth. Independent of the fluid's
+   positions (a Shepard-sum weight leans towards convex tips).
+------------------------------------------------------------------------- */
+
+double FixSPHSlip::slip_weight(double depth, double kappa) const
+{
+  const double shrink = 1.0 - depth * kappa;
+  return pair->kernel.W(depth) / (shrink > 0.1 ? shrink : 0.1);
+}
+
 double FixSPHSlip::mean_slip_velocity()
 {
   double all[2];
@@ -413,14 +437,30 @@ double FixSPHSlip::mean_slip_velocity()
 
 /* ----------------------------------------------------------------------
    global vector: active boundary particles, particles whose d_E was
-   raised to the guard, smallest d_E before the guard, deepest particle
+   raised to the guard, smallest d_E before the guard, deepest particle;
+   force of the fluid (and any contact) on the particles, x and y, and for a
+   cylinder its torque about the axis, the pair forces taken at the pair
+   midpoints as for a body (pair sph/tvf's lever torque, 2D)
 ------------------------------------------------------------------------- */
 
 double FixSPHSlip::compute_vector(int n)
 {
-  double out;
+  double out = 0.0;
   if (n <= 1) MPI_Allreduce(&stats[n], &out, 1, MPI_DOUBLE, MPI_SUM, world);
   else if (n == 2) MPI_Allreduce(&stats[2], &out, 1, MPI_DOUBLE, MPI_MIN, world);
-  else MPI_Allreduce(&stats[3], &out, 1, MPI_DOUBLE, MPI_MAX, world);
+  else if (n == 3) MPI_Allreduce(&stats[3], &out, 1, MPI_DOUBLE, MPI_MAX, world);
+  else {
+    if (n == 6 && (!cylinder || !pair)) return 0.0;
+    double **x = atom->x, **f = atom->f, loc = 0.0;
+    int *mask = atom->mask;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      if (n == 4) loc += f[i][0];
+      else if (n == 5) loc += f[i][1];
+      else
+        loc += (x[i][0] - center[0]) * f[i][1] - (x[i][1] - center[1]) * f[i][0] + pair->lever_torque(i);
+    }
+    MPI_Allreduce(&loc, &out, 1, MPI_DOUBLE, MPI_SUM, world);
+  }
   return out;
 }

@@ -54,9 +54,11 @@ class FixSPHSlip : public Fix, public SPHSurface {
   }
 
   // mean tangential slip velocity (u_fluid - v_G) . t at the surface, t the
-  // counter-clockwise tangent (2D), weighted by each particle's Shepard sum
-  // (last update, all ranks): the slip part of the surface circulation
+  // counter-clockwise tangent (2D), each particle weighted by the surface
+  // length it stands for (slip_weight; last update, all ranks): times the
+  // perimeter, the slip part of the surface circulation
   double mean_slip_velocity();
+  double slip_weight(double depth, double kappa) const;
 
   double slip;       // slip length L_s (INFINITY = free slip)
   double guard;      // lower bound of d_E in units of the kernel's h (0 = off)
