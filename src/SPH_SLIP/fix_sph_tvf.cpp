@@ -32,10 +32,11 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 /* ----------------------------------------------------------------------
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
                         [dt/auto fraction] [check N limit warn|error | check no]
+                        [density kicked|staged]
 ------------------------------------------------------------------------- */
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), pair(nullptr),
+    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), staged(0), pair(nullptr),
     kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), fresh(1), vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
@@ -92,6 +93,12 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
           error->all(FLERR, "Fix sph/tvf: check action must be warn or error, not {}", arg[iarg + 3]);
         iarg += 4;
       }
+    } else if (strcmp(key, "density") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "kicked") == 0) staged = 0;
+      else if (strcmp(arg[iarg + 1], "staged") == 0) staged = 1;
+      else error->all(FLERR, "Fix sph/tvf: density {} must be kicked or staged", arg[iarg + 1]);
+      iarg += 2;
     } else
       error->all(FLERR, "Illegal fix sph/tvf command: unknown keyword {}", key);
   }
@@ -135,6 +142,7 @@ void FixSPHTVF::init()
   fresh = 1;
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix sph/tvf requires pair_style sph/tvf");
+  pair->staged = staged;
   if (atom->rmass_flag) error->all(FLERR, "Fix sph/tvf requires per-type masses");
 
   boundaries.clear();
@@ -252,7 +260,7 @@ void FixSPHTVF::initial_integrate(int /*vflag*/)
     x[i][0] += dtv * vaux[i][0];
     x[i][1] += dtv * vaux[i][1];
     x[i][2] += dtv * vaux[i][2];
-    rho[i] += dtf * k[3];
+    if (!staged) rho[i] += dtf * k[3];
   }
 }
 
@@ -266,6 +274,17 @@ void FixSPHTVF::pre_force(int /*vflag*/)
   // their fluid neighbours (else owned and ghost neighbours disagree)
   if (reset_every > 0 && update->ntimestep % reset_every == 0) {
     pair->density_summation();
+    if (!boundaries.empty()) comm_ghosts();
+  } else if (staged) {
+    // rho^{n+1} = rho^n + dt drho/dt(x^{n+1}, v^{n+1/2}, rho^n): ghost x and
+    // v are this step's (LAMMPS' forward communication after the drift),
+    // ghost rho still rho^n (doc/integration.rst)
+    pair->continuity();
+    double *rho = atom->rho, *drho = atom->drho;
+    int *mask = atom->mask;
+    const int nlocal = atom->nlocal;
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) rho[i] += dtv * drho[i];
     if (!boundaries.empty()) comm_ghosts();
   }
   update_boundaries();
@@ -324,7 +343,7 @@ void FixSPHTVF::final_integrate()
     v[i][0] += dtf * (k[0] + gx);
     v[i][1] += dtf * (k[1] + gy);
     v[i][2] += dtf * (k[2] + gz);
-    rho[i] += dtf * k[3];
+    if (!staged) rho[i] += dtf * k[3];
     // an unstable run stops here with a message, before a NaN position
     // reaches LAMMPS' binning (which can corrupt memory)
     if (!std::isfinite(v[i][0] + v[i][1] + v[i][2] + rho[i])) unstable(i);

@@ -61,6 +61,8 @@ class FixSPHTVF : public Fix {
   int transport;     // 1: transport-velocity formulation, 0: advect with v
   double gravity[3];    // body force per unit mass on the fluid
   int reset_every;   // density summation every N steps (0: never)
+  int staged;        // density stepped with v^{n+1/2} before the force (1)
+                     // or half-kicked with the last drho/dt (0, default)
   PairSPHTVF *pair;
 
   // refresh ghost rho and vaux (after a boundary fix changed them)

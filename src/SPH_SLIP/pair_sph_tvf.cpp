@@ -14,7 +14,9 @@
 #include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
+#include "neighbor.h"
 #include "sph_slip_compat.h"
+#include "update.h"
 
 #include <cmath>
 #include <cstring>
@@ -25,7 +27,8 @@ using namespace LAMMPS_NS;
 
 PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
     Pair(lmp), bgforce(nullptr), eta(nullptr), nmax(0), rhosum(nullptr), comm_mode(0),
-    fix_tvf(nullptr), adata(nullptr), acc(nullptr)
+    staged(0), fix_tvf(nullptr), adata(nullptr), acc(nullptr), gcache(nullptr), gcache_max(0),
+    gcache_valid(0), gcache_use(0), gcache_step(-1), gcache_build(-1)
 {
   restartinfo = 1;
   single_enable = 0;
@@ -48,6 +51,7 @@ PairSPHTVF::~PairSPHTVF()
   memory->destroy(rhosum);
   memory->destroy(adata);
   memory->destroy(acc);
+  memory->destroy(gcache);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -173,6 +177,7 @@ void PairSPHTVF::init_style()
 
   kernel.set(kernel_type, domain->dimension, cut_global);
   contact_body = contact_wall = contact_near_bits = 0;
+  gcache_valid = 0;
   SPHSlipCompat::request_pair_half(neighbor, this, instance_me);
 }
 
@@ -215,13 +220,21 @@ void PairSPHTVF::compute(int eflag, int vflag)
   const int newton = force->newton_pair;
   for (auto &n : ncontact) n = 0;
   const int dim = domain->dimension;
+  // staged: the continuity pass of this step (same positions, same list)
+  // left dW/dr / r of every pair: use it (bit-identical to recomputing it)
+  gcache_use = staged && gcache_valid && gcache_step == update->ntimestep &&
+      gcache_build == neighbor->ncalls;
+  gcache_valid = 0;
 
   if (dim == 2) gather<2>(nall);
   else gather<3>(nall);
 
+#define SPH_TVF_EVAL2(K, N, D)                                            \
+  if (staged) eval<K, N, D, 0>(nlocal);                                   \
+  else eval<K, N, D, 1>(nlocal);
 #define SPH_TVF_EVAL(K)                                                   \
-  if (dim == 2) newton ? eval<K, 1, 2>(nlocal) : eval<K, 0, 2>(nlocal);   \
-  else newton ? eval<K, 1, 3>(nlocal) : eval<K, 0, 3>(nlocal);            \
+  if (dim == 2) { if (newton) { SPH_TVF_EVAL2(K, 1, 2) } else { SPH_TVF_EVAL2(K, 0, 2) } } \
+  else { if (newton) { SPH_TVF_EVAL2(K, 1, 3) } else { SPH_TVF_EVAL2(K, 0, 3) } }          \
   if ((contact_body & contact_near_bits) && contact_wall) {              \
     if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal) : eval_contact<K, 0, 2>(nlocal); \
     else newton ? eval_contact<K, 1, 3>(nlocal) : eval_contact<K, 0, 3>(nlocal);          \
@@ -232,6 +245,7 @@ void PairSPHTVF::compute(int eflag, int vflag)
     default: SPH_TVF_EVAL(SPHKernel::WendlandC4);
   }
 #undef SPH_TVF_EVAL
+#undef SPH_TVF_EVAL2
 
   if (dim == 2) scatter<2>(newton ? nall : nlocal);
   else scatter<3>(newton ? nall : nlocal);
@@ -299,12 +313,14 @@ template <int DIM> void PairSPHTVF::scatter(int n)
 }
 
 /* ----------------------------------------------------------------------
-   the pair loop: momentum (pressure, viscous, A-term), continuity with
-   optional density diffusion, background-pressure force. Every term is
-   antisymmetric in i,j, so momentum is conserved pairwise.
+   the pair loop: momentum (pressure, viscous, A-term), background-pressure
+   force and, with CONT (density kicked), continuity with optional density
+   diffusion; without it (density staged) continuity() ran before the force
+   and left dW/dr / r of every pair. Every term is antisymmetric in i,j, so
+   momentum is conserved pairwise.
 ------------------------------------------------------------------------- */
 
-template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
+template <class K, int NEWTON, int DIM, int CONT> void PairSPHTVF::eval(int nlocal)
 {
   using L = Layout<DIM>;
   int *type = atom->type;
@@ -316,6 +332,8 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
   const int inum = list->inum;
   int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  const double *gc = (!CONT && gcache_use) ? gcache : nullptr;
+  bigint pair_at = 0;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -338,17 +356,22 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
         d[k] = ai[L::X + k] - aj[L::X + k];
         rsq += d[k] * d[k];
       }
-      if (rsq >= cutsq_g) continue;
-
       // everything in terms of d = x_i - x_j and g = dW/dr / r (saves the unit vector)
-      const double r = sqrt(rsq);
-      const double g = dnorm * K::deriv(r * hinv) / r;
+      double g;
+      if (!CONT && gc) {
+        g = gc[pair_at + jj];    // 0 beyond the cutoff: every term below is prop. to g
+        if (g == 0.0) continue;
+      } else {
+        if (rsq >= cutsq_g) continue;
+        const double r = sqrt(rsq);
+        g = dnorm * K::deriv(r * hinv) / r;
+      }
       const double rho_j = aj[L::RHO], vol_j = fabs(aj[L::VOL]);
       double dti = 0.0, dtj = 0.0, vce = 0.0;
       for (int k = 0; k < DIM; k++) {
         dti += ai[L::DVT + k] * d[k];
         dtj += aj[L::DVT + k] * d[k];
-        vce += (ai[L::VCONT + k] - aj[L::VCONT + k]) * d[k];
+        if (CONT) vce += (ai[L::VCONT + k] - aj[L::VCONT + k]) * d[k];
       }
       vce *= g;
       const double s = (volsq_i + vol_j * vol_j) * g;
@@ -360,7 +383,7 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
         F[k] = s * (-pij * d[k] + eta_ij * (ai[L::VVISC + k] - aj[L::VVISC + k]) +
                     ai[L::RV + k] * dti + aj[L::RV + k] * dtj);
       // delta-SPH density diffusion: delta h c laplacian(rho)
-      const double dd = ddiff != 0.0 ? ddiff * (rho_i - rho_j) * g : 0.0;
+      const double dd = (CONT && ddiff != 0.0) ? ddiff * (rho_i - rho_j) * g : 0.0;
 
       for (int k = 0; k < DIM; k++) {
         fi[k] += F[k];
@@ -371,7 +394,11 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
       // than selecting by arithmetic)
       const int fluid_j = aj[L::VOL] > 0.0;
       double dri_add, drj_add;
-      if (fluid_i && fluid_j) {
+      if (!CONT) {    // staged: only the lever torque of boundary atoms
+        const double tq = (DIM == 2 && !(fluid_i && fluid_j)) ? -0.5 * (d[0] * F[1] - d[1] * F[0]) : 0.0;
+        dri_add = fluid_i ? 0.0 : tq;
+        drj_add = fluid_j ? 0.0 : tq;
+      } else if (fluid_i && fluid_j) {
         dri_add = vol_j * (rho_i * vce + dd);
         drj_add = vol_i * (rho_j * vce - dd);
       } else {
@@ -398,6 +425,7 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval(int nlocal)
       acci[L::FB + k] += bi[k];
     }
     acci[L::DRHO] += dri;
+    pair_at += jnum;
   }
 }
 
@@ -521,6 +549,115 @@ template <class K> void PairSPHTVF::eval_density()
   const int fluidbit = fix_tvf->groupbit;
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & fluidbit) rho[i] = kernel.wnorm * rhosum[i];
+}
+
+/* ----------------------------------------------------------------------
+   continuity pass: drho_i/dt = rho_i sum_j (m_j/rho_j) v_ij . grad_i W_ij
+   (+ delta-SPH density diffusion 2 delta h c (rho_i - rho_j) / r dW/dr
+   m_j/rho_j) of the fluid atoms, over fluid and boundary neighbours, with
+   the current x, v and rho of owned and ghost atoms, into atom->drho.
+   Boundary atoms get nothing: their density comes from fix sph/slip.
+   Called by fix sph/tvf's pre_force after the drift, with v = v^{n+1/2}.
+------------------------------------------------------------------------- */
+
+void PairSPHTVF::continuity()
+{
+  if (atom->nmax > nmax) grow(atom->nmax);
+  const int newton = force->newton_pair, dim = domain->dimension;
+#define SPH_TVF_CONT(K)                                                            \
+  if (dim == 2) newton ? eval_continuity<K, 1, 2>() : eval_continuity<K, 0, 2>(); \
+  else newton ? eval_continuity<K, 1, 3>() : eval_continuity<K, 0, 3>();
+  switch (kernel.type) {
+    case SPHKernel::QUINTIC: SPH_TVF_CONT(SPHKernel::Quintic); break;
+    case SPHKernel::WENDLAND_C2: SPH_TVF_CONT(SPHKernel::WendlandC2); break;
+    default: SPH_TVF_CONT(SPHKernel::WendlandC4);
+  }
+#undef SPH_TVF_CONT
+  if (newton) {
+    comm_mode = 1;
+    comm_reverse = 1;
+    SPHSlipCompat::reverse_comm(comm, this);
+    comm_reverse = 3;
+  }
+  double *drho = atom->drho;
+  int *mask = atom->mask;
+  const int fluidbit = fix_tvf->groupbit;
+  for (int i = 0; i < atom->nlocal; i++) drho[i] = (mask[i] & fluidbit) ? rhosum[i] : 0.0;
+  // for this step's compute(): nothing moves in between (same step, same list)
+  gcache_valid = 1;
+  gcache_step = update->ntimestep;
+  gcache_build = neighbor->ncalls;
+}
+
+template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_continuity()
+{
+  // a compact record per atom (x, v, rho, signed volume: > 0 fluid) in the
+  // adata buffer, which compute() refills after this pass: the loop reads
+  // one contiguous record per neighbour instead of five atom arrays
+  constexpr int X = 0, V = DIM, RHO = 2 * DIM, VOL = 2 * DIM + 1, SIZE = 2 * DIM + 2;
+  static_assert(SIZE <= Layout<DIM>::SIZE, "continuity record fits in adata");
+  double **x = atom->x, **v = atom->v;
+  double *rho = atom->rho, *mass = atom->mass;
+  int *type = atom->type, *mask = atom->mask;
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int fluidbit = fix_tvf->groupbit;
+  const double cutsq_g = cut_global * cut_global;
+  const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
+  const double ddiff = 2.0 * delta * kernel.h * eos.c;
+  for (int i = 0; i < nall; i++) {
+    double *a = adata + (bigint) i * SIZE;
+    for (int k = 0; k < DIM; k++) a[X + k] = x[i][k], a[V + k] = v[i][k];
+    a[RHO] = rho[i];
+    a[VOL] = (mask[i] & fluidbit) ? mass[type[i]] / rho[i] : -mass[type[i]] / rho[i];
+    rhosum[i] = 0.0;
+  }
+
+  const int inum = list->inum;
+  int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  bigint npairs = 0;
+  for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
+  if (npairs > gcache_max) {
+    gcache_max = npairs + npairs / 8;
+    memory->destroy(gcache);
+    memory->create(gcache, gcache_max, "sph/tvf:gcache");
+  }
+  double *gc = gcache;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double *ai = adata + (bigint) i * SIZE;
+    const int fluid_i = ai[VOL] > 0.0;
+    const double rho_i = ai[RHO], vol_i = fabs(ai[VOL]);
+    double dri = 0.0;
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double *aj = adata + (bigint) j * SIZE;
+      const int fluid_j = aj[VOL] > 0.0;
+      gc[jj] = 0.0;    // the force loop skips boundary-boundary pairs too
+      if (!fluid_i && !fluid_j) continue;
+      double d[DIM], rsq = 0.0;
+      for (int k = 0; k < DIM; k++) {
+        d[k] = ai[X + k] - aj[X + k];
+        rsq += d[k] * d[k];
+      }
+      if (rsq >= cutsq_g) continue;
+      const double r = sqrt(rsq);
+      const double g = dnorm * K::deriv(r * hinv) / r;
+      gc[jj] = g;
+      const double rho_j = aj[RHO], vol_j = fabs(aj[VOL]);
+      double vce = 0.0;
+      for (int k = 0; k < DIM; k++) vce += (ai[V + k] - aj[V + k]) * d[k];
+      vce *= g;
+      // delta-SPH density diffusion: delta h c laplacian(rho)
+      const double dd = ddiff != 0.0 ? ddiff * (rho_i - rho_j) * g : 0.0;
+      if (fluid_i) dri += vol_j * (rho_i * vce + dd);
+      if (fluid_j && (NEWTON || j < nlocal)) rhosum[j] += vol_i * (rho_j * vce - dd);
+    }
+    rhosum[i] += dri;
+    gc += jnum;
+  }
 }
 
 /* ---------------------------------------------------------------------- */

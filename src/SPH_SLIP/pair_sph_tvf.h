@@ -47,6 +47,14 @@ class PairSPHTVF : public Pair {
   // neighbours, assigned to the fluid atoms (the fix sph/tvf calls it)
   void density_summation();
 
+  // continuity equation of the fluid atoms, drho/dt into atom->drho, from
+  // the current x, v, rho of owned and ghost atoms. With fix sph/tvf's
+  // 'density staged' the fix calls it before the force (the density is
+  // stepped with the half-step velocity) and the force loop skips the
+  // continuity terms; else (density kicked) the force loop computes them.
+  void continuity();
+  int staged;    // set by fix sph/tvf in init()
+
   // settings read by the other SPH_SLIP styles
   SPHKernel::Kernel kernel;
   SPHSlip::EOS eos;
@@ -87,8 +95,15 @@ class PairSPHTVF : public Pair {
 
   // per-atom values the pair loop reads, gathered once per step into one
   // contiguous record per atom (Layout<DIM>), and per-atom accumulators of
-  // force, drho/dt and background force, scattered once after the loop
+  // force, drho/dt (kicked) or lever torque (2D boundary atoms, slot DRHO)
+  // and background force, scattered once after the loop
   double *adata, *acc;
+  // dW/dr / r of every neighbour-list entry, left by continuity() for the
+  // force loop of the same step (0: beyond the cutoff or not evaluated)
+  double *gcache;
+  bigint gcache_max;
+  int gcache_valid, gcache_use;
+  bigint gcache_step, gcache_build;    // the step and neighbour build it belongs to
   template <int DIM> struct Layout {
     static constexpr int X = 0, VVISC = DIM, VCONT = 2 * DIM, RV = 3 * DIM, DVT = 4 * DIM;
     // VOL carries the sign of the atom's role: > 0 fluid, < 0 boundary
@@ -101,7 +116,8 @@ class PairSPHTVF : public Pair {
   void grow(int);
   template <int DIM> void gather(int);
   template <int DIM> void scatter(int);
-  template <class K, int NEWTON, int DIM> void eval(int);
+  template <class K, int NEWTON, int DIM, int CONT> void eval(int);
+  template <class K, int NEWTON, int DIM> void eval_continuity();
   template <class K, int NEWTON, int DIM> void eval_contact(int);
   template <class K> void eval_density();
 };

@@ -66,3 +66,52 @@ def test_restart_continues_uninterrupted_run(tmp_path):
     # and the run did move: the written state differs from the start
     wrote = _state(tmp_path / "state.write")
     assert np.abs(full[:, 3:] - wrote[:, 3:]).max() > 1e-3
+
+
+@pytest.mark.parametrize("reset", [0, 10])
+def test_sound_wave_keeps_its_amplitude_with_staged_density(tmp_path, reset):
+    """A standing sound wave in a periodic box (decks/in.acoustic, c = 10,
+    eta = 1e-4, dt/auto 1, fix sph/tvf density staged) over 20 periods: the
+    largest kinetic energy of each period stays within [0.98, 1] of the
+    initial one (viscous decay nu k^2 t = 0.8%)."""
+    run_lmp(DECKS / "in.acoustic", tmp_path,
+            {"reset": reset, "tend": 2.0, "every": 2, "out": "ke.dat", "density": "staged"})
+    t, ke = np.loadtxt(tmp_path / "ke.dat", usecols=(0, 1)).T
+    ke /= ke[0]
+    assert np.all(np.isfinite(ke))
+    peaks = [ke[(t > a) & (t <= a + 0.1 + 1e-12)].max() for a in np.arange(0.0, 2.0 - 1e-9, 0.1)]
+    assert max(peaks) <= 1.0 + 1e-6, max(peaks)
+    assert min(peaks) >= 0.98, min(peaks)
+
+
+def test_sound_wave_grows_with_kicked_density(tmp_path):
+    """The same wave with the default density kicked (the density half-kicked
+    with the last drho/dt, as the velocity): explicit Euler in the acoustic
+    coupling, each mode grows by sqrt(1 + w^2 dt^2) per step; the kinetic
+    energy is more than 10 times its start by t = 1 (measured 2.4e5 with
+    reset 0). Why 'density staged' exists (doc/integration.rst)."""
+    run_lmp(DECKS / "in.acoustic", tmp_path,
+            {"reset": 0, "tend": 1.0, "every": 20, "out": "ke.dat", "density": "kicked"})
+    t, ke = np.loadtxt(tmp_path / "ke.dat", usecols=(0, 1)).T
+    assert ke[-1] > 10 * ke[0], ke[-1] / ke[0]
+
+
+def test_sound_wave_time_step_convergence_is_second_order_with_staged_density(tmp_path):
+    """Linear sound wave (amplitude 1e-3, eta = 1e-4, density staged) to
+    t = 0.5 at dt/auto 1, 1/2 and 1/16: the error of the velocity field
+    against dt/16 drops by more than 3.6 when dt is halved (second order:
+    4.05 measured; kicked: 2.5)."""
+    err = {}
+    ref = None
+    for frac in (0.0625, 1.0, 0.5):
+        d = tmp_path / f"f{frac:g}"
+        d.mkdir()
+        run_lmp(DECKS / "in.acoustic", d, {"amp": 1e-3, "eta": 1e-4, "tend": 0.5, "density": "staged",
+                                            "dtfrac": frac, "every": 100000, "state": "state"})
+        s = _state(d / "state")
+        if ref is None:
+            ref = s
+            continue
+        err[frac] = np.linalg.norm(s[:, 3:5] - ref[:, 3:5]) / np.linalg.norm(ref[:, 3:5])
+    assert err[1.0] / err[0.5] > 3.6, err
+    assert err[1.0] < 1e-3, err

@@ -39,13 +39,15 @@ CASES = [
     ("fix w wall sph/slip cylinder 0 0", "keyword cylinder needs 3 value"),
     ("fix w wall sph/slip cylinder 0 0 1 plane 0 -0.5 0 0 1 0", "plane, cylinder and surface exclude each other"),
     ("fix w wall sph/slip cylinder 0 0 1 velocity 1 0 0", "velocity is for plane walls, not a cylinder"),
-    ("fix w wall sph/slip cylinder 0 0 1 slip 1 navier traction", "needs slip < R = 1 (slip 1)"),
-    ("fix w wall sph/slip cylinder 0 0 1 slip inf navier traction", "needs slip < R = 1 (slip inf)"),
+    ("fix w wall sph/slip cylinder 1e400 0 0.1", "cylinder axis 1e400 0 must be finite"),
+    ("fix w wall sph/slip cylinder 0.45 0 0.1", "cylinder 0.45 0 0.1 must lie inside the box"),
+    ("fix t2 fluid sph/tvf density bogus", "density bogus must be kicked or staged"),
     # create_ellipse_band
     ("create_ellipse_band 3 0.2 0.1 0.25 0 0 0.05 0.15", "atom type 3 is not between 1 and 2"),
     ("create_ellipse_band 1 0.2 0 0.25 0 0 0.05 0.15", "b 0 must be > 0 and finite"),
     ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.06 0.15", "dx 0.06 is more than half the smaller semi-axis"),
     ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.05 -1", "depth -1 must be > 0 and finite"),
+    ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.05 0.02", "depth 0.02 holds no layer"),
     ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.05", "expected type a b xc yc theta dx depth, got 7"),
     ("create_ellipse_band 1 0.2 0.1 0.25 0.6 0 0.02 0.06",
      "the ellipse leaves the box along a non-periodic direction"),
@@ -64,13 +66,12 @@ def test_error_message(lammps_module, bad, expect):
 
 
 def test_create_ellipse_band_geometry(lammps_module):
-    """create_ellipse_band 0.5 x 0.25, dx 0.025, depth 3 dx, centred on the
+    """create_ellipse_band 0.5 x 0.25, dx 0.025, depth 3 dx, across the
     periodic boundary x = +-1: every particle lies inside the ellipse at
-    (k + 1/2) dx below the surface (within 1e-9) for k = 0, 1, 2 (the third
-    layer is left out where the radius of curvature b^2/a = 0.125 is below its
-    depth); neighbours along a layer are dx apart within 15%, no two
+    (k + 1/2) dx below the surface for k = 0, 1, 2 (to the sampling error of
+    the check); neighbours along a layer are dx apart within 15%, no two
     particles are closer than 0.8 dx; unwrapped by the image flags, the band
-    is whole around the centre."""
+    is whole around the centre; z = 0."""
     import numpy as np
     lmp = lammps_module
     dx = 0.025
@@ -97,10 +98,41 @@ def test_create_ellipse_band_geometry(lammps_module):
     d = np.sqrt(((np.c_[px, py][:, None, :] - np.c_[px, py][None, :, :]) ** 2).sum(-1))
     np.fill_diagonal(d, np.inf)
     assert d.min() > 0.8 * dx
-    for k in (0, 1):  # closed layers: nearest neighbour in the layer about dx
+    for k in (0, 1, 2):  # closed layers: nearest neighbour in the layer about dx
         m = layer == k
         nn = d[np.ix_(m, m)].min(axis=1)
         assert np.abs(nn / dx - 1).max() < 0.15, (k, nn.min() / dx, nn.max() / dx)
+    assert np.all(x[:, 2] == 0.0)
+
+
+def test_create_ellipse_band_folds_at_slender_tips(lammps_module):
+    """A slender ellipse 0.5 x 0.1 (radius of curvature b^2/a = 0.02 at the
+    tips), dx 0.02, depth 5 dx: the deep layers fold back at the tips; the
+    folded parts are left out and no two particles come closer than 0.7 dx;
+    every particle lies inside; the band holds as many particles as its
+    area over dx^2 within 10%."""
+    import numpy as np
+    lmp = lammps_module
+    dx, a, b = 0.02, 0.5, 0.1
+    lmp.commands_list(["units lj", "dimension 2", "atom_style sph", "boundary p p p",
+                       "region box block -1 1 -1 1 -0.01 0.01 units box", "create_box 1 box",
+                       f"create_ellipse_band 1 {a} {b} 0 0 0 {dx} {5 * dx}", "mass * 1"])
+    n = lmp.get_natoms()
+    x = np.array(lmp.gather_atoms("x", 1, 3)[:]).reshape(n, 3)
+    d = np.sqrt(((x[:, None, :2] - x[None, :, :2]) ** 2).sum(-1))
+    np.fill_diagonal(d, np.inf)
+    assert d.min() > 0.7 * dx, d.min() / dx
+    assert np.all((x[:, 0] / a) ** 2 + (x[:, 1] / b) ** 2 < 1)
+    # the band: the points of the ellipse within 5 dx of its surface, its
+    # area counted on a fine grid
+    t = np.linspace(0, 2 * np.pi, 4001)
+    ex, ey = a * np.cos(t), b * np.sin(t)
+    g = np.mgrid[-a:a:400j, -b:b:100j].reshape(2, -1).T
+    g = g[(g[:, 0] / a) ** 2 + (g[:, 1] / b) ** 2 < 1]
+    dist = np.sqrt((g[:, 0:1] - ex) ** 2 + (g[:, 1:2] - ey) ** 2).min(axis=1)
+    cell = (2 * a / 399) * (2 * b / 99)
+    band_area = (dist < 5 * dx).sum() * cell
+    assert abs(n * dx * dx / band_area - 1) < 0.10, (n, band_area / dx ** 2)
 
 
 def test_thin_band_warns(tmp_path):
