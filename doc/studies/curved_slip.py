@@ -28,7 +28,7 @@ import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
-from sph_slip import analytic  # noqa: E402
+from sph_slip import analysis, analytic  # noqa: E402
 
 TC = ROOT / "examples" / "taylor_couette" / "in.taylor_couette"
 DECKS = ROOT / "unittest" / "python" / "decks"
@@ -51,26 +51,6 @@ def run(deck, wd, variables, done_file):
     return res.stdout
 
 
-def read_dump_columns(dump):
-    lines = dump.read_text().split("ITEM: ATOMS")[-1].strip().splitlines()[1:]
-    return np.array([[float(v) for v in s.split()] for s in lines]).T
-
-
-def tc_profile_error(dump, R1, R2, Omega, L, form, nbins=10):
-    """Relative L2 error of the fluid's u_theta averaged in nbins radial bins
-    (the average removes the particles' scatter) against the exact profile
-    at each bin's mean radius, over the RMS of the exact profile."""
-    x, y, vx, vy = read_dump_columns(dump)
-    r = np.hypot(x, y)
-    ut = (-vx * y + vy * x) / r
-    edges = np.linspace(R1, R2, nbins + 1)
-    k = np.clip(np.digitize(r, edges) - 1, 0, nbins - 1)
-    rb = np.array([r[k == i].mean() for i in range(nbins)])
-    ub = np.array([ut[k == i].mean() for i in range(nbins)])
-    ue = analytic.taylor_couette_velocity(rb, R1, R2, Omega, L, form)
-    return np.sqrt(np.mean((ub - ue) ** 2) / np.mean(ue ** 2))
-
-
 def case_tc(work, res, Ls, form):
     wd = work / f"tc_res{res}_L{Ls}_{form}"
     run(TC, wd, {"res": res, "Ls": Ls, "navier": form}, "profile.dump")
@@ -79,7 +59,9 @@ def case_tc(work, res, Ls, form):
     Tm = T[t >= 1.0].mean()
     R1, R2 = 0.5, 1.0
     Te = -4 * np.pi * analytic.taylor_couette_B(R1, R2, 1.0, Ls * R1, form)
-    err = tc_profile_error(wd / "profile.dump", R1, R2, 1.0, Ls * R1, form)
+    err = analysis.swirl_profile_error(
+        wd / "profile.dump", R1, R2,
+        lambda r: analytic.taylor_couette_velocity(r, R1, R2, 1.0, Ls * R1, form))
     health = "warn" if "WARNING" in (wd / "out.txt").read_text() else "ok"
     return Tm, Te, err, health
 

@@ -473,3 +473,21 @@ def summary(frame, nbins=None, exclude=None, ngamma=180):
                 out[name + "_max"] = dict(value=float(v[hi]), gamma=float(sp.gamma[hi]))
         out["surface_nan"] = int(np.isnan(sp.p).sum())
     return out
+
+
+def swirl_profile_error(dump, r_in, r_out, u_exact, nbins=10):
+    """Relative RMS error of the azimuthal velocity about the origin, averaged
+    in `nbins` radial bins between r_in and r_out (the average removes the
+    particles' scatter), against u_exact(r) at each bin's mean radius, over
+    the RMS of u_exact; from the last frame of a dump with x, y, vx, vy."""
+    fr = read_text_frame(dump, _frame_offsets(dump)[-1])
+    col = {c: fr["data"][:, k] for k, c in enumerate(fr["columns"])}
+    x, y, vx, vy = col["x"], col["y"], col["vx"], col["vy"]
+    r = np.hypot(x, y)
+    ut = (-vx * y + vy * x) / r
+    edges = np.linspace(r_in, r_out, nbins + 1)
+    k = np.clip(np.digitize(r, edges) - 1, 0, nbins - 1)
+    rb = np.array([r[k == i].mean() for i in range(nbins)])
+    ub = np.array([ut[k == i].mean() for i in range(nbins)])
+    ue = u_exact(rb)
+    return float(np.sqrt(np.mean((ub - ue) ** 2) / np.mean(ue ** 2)))

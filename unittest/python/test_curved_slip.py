@@ -13,17 +13,12 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES, run_lmp
-from sph_slip import analytic
+from sph_slip import analysis, analytic
 
 DECKS = pathlib.Path(__file__).parent / "decks"
 COMMON = EXAMPLES / "common" / "ellipse_channel.lmp"
 TC = EXAMPLES / "taylor_couette" / "in.taylor_couette"
 R1, R2, OMEGA = 0.5, 1.0, 1.0
-
-
-def _dump_columns(path):
-    lines = path.read_text().split("ITEM: ATOMS")[-1].strip().splitlines()[1:]
-    return np.array([[float(v) for v in s.split()] for s in lines]).T
 
 
 def _taylor_couette(tmp_path, res, Ls, form):
@@ -36,15 +31,9 @@ def _taylor_couette(tmp_path, res, Ls, form):
     torque = T[t >= 1.0].mean()
     exact = -4 * np.pi * analytic.taylor_couette_B(R1, R2, OMEGA, Ls * R1, form)
     # the profile averaged in 10 radial bins (removes the particles' scatter)
-    x, y, vx, vy = _dump_columns(wd / "profile.dump")
-    r = np.hypot(x, y)
-    ut = (-vx * y + vy * x) / r
-    edges = np.linspace(R1, R2, 11)
-    k = np.clip(np.digitize(r, edges) - 1, 0, 9)
-    rb = np.array([r[k == i].mean() for i in range(10)])
-    ub = np.array([ut[k == i].mean() for i in range(10)])
-    ue = analytic.taylor_couette_velocity(rb, R1, R2, OMEGA, Ls * R1, form)
-    perr = np.sqrt(np.mean((ub - ue) ** 2) / np.mean(ue ** 2))
+    perr = analysis.swirl_profile_error(
+        wd / "profile.dump", R1, R2,
+        lambda r: analytic.taylor_couette_velocity(r, R1, R2, OMEGA, Ls * R1, form))
     return torque / exact - 1.0, perr
 
 
