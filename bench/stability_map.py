@@ -87,9 +87,10 @@ VARIANTS = {
     "transport_no_chi1": ("transport no\n+ chifac 1", {"transport": "no", "chifac": 1}),
     "guard0": ("guard 0", {"guard": 0}),
     "wall_off": ("wall interaction\noff", {"body_opts": WALL_OFF}),
+    "kicked": ("density kicked\n(before 17 Dec)", {"fluid_opts": "density kicked"}),
 }
 BASE = {"transport": "yes", "reset": 10, "chifac": 0}
-COMMON_VARIANTS = ["base", "transport_no", "reset0", "reset1", "chi1", "transport_no_chi1"]
+COMMON_VARIANTS = ["base", "kicked", "transport_no", "reset0", "reset1", "chi1", "transport_no_chi1"]
 KIND_VARIANTS = {"tg": COMMON_VARIANTS,
                  "channel": COMMON_VARIANTS + ["guard0"],
                  "ellipse": COMMON_VARIANTS + ["wall_off"]}
@@ -217,7 +218,7 @@ def crowd_scene(name, label, g=25.0, tend=1.0, **kw):
 
 
 def ellipse_scene(name, label, beta=1.1, Re=1.0, Lup=0.0, Llo=0.0, res=5, tend=1.0, Y0=0.2,
-                  theta0=0.0, body_opts="", cfac=10.0, dtfrac=1.0, **kw):
+                  theta0=0.0, body_opts="", cfac=10.0, dtfrac=1.0, csound=None, **kw):
     """examples/common/ellipse_channel.lmp; Lup, Llo in units of d.  Reference
     kinetic energy: the steady slip profile of the channel without the ellipse."""
     a, alpha, nu = 0.5, 2.0, 1.0
@@ -232,6 +233,8 @@ def ellipse_scene(name, label, beta=1.1, Re=1.0, Lup=0.0, Llo=0.0, res=5, tend=1
                  cfac=cfac, dtfrac=dtfrac, sample=20)
     if body_opts:
         vars_["body_opts"] = body_opts
+    if csound is not None:     # a given sound speed instead of the scene's criteria
+        vars_["csound"] = csound
     return Scene(name, label, "ellipse", vars_, lambda t: ke_s + 0 * np.asarray(t), d=d, dx=dx, **kw)
 
 
@@ -251,11 +254,15 @@ def scenes():
                       Llo=inf, start="plug", u0=0.5, fb=0.5),
         crowd_scene("chan_crowd15", "channel, g = 15\ntoward the lower wall", g=15.0),
         crowd_scene("chan_crowd", "channel, g = 25\ntoward the lower wall"),
-        ellipse_scene("ell_b11_slip", "ellipse beta 1.1\nL_up = 1e6 d", Lup=1e6, tend=2.0),
-        ellipse_scene("ell_b11_slip_c40", "ellipse beta 1.1\nL_up = 1e6 d, cfac 40", Lup=1e6,
-                      tend=2.0, cfac=40.0),
-        ellipse_scene("ell_b11_pressed", "ellipse beta 1.1\nL_up = 100 d, force 40", Lup=100,
-                      Y0=0.0, theta0=30.0, tend=1.2, body_opts="force 0 -40"),
+        # the scene's own sound speed is 40 here (cfac times the peak 4 U0 of
+        # the slip profile); csound 10 is the c = 10 U0
+        # of the versions before 17 Dec 2026
+        ellipse_scene("ell_b11_slip", "ellipse beta 1.1\nL_up = 1e6 d, c = 10 U0", Lup=1e6, tend=2.0,
+                      csound=10.0),
+        ellipse_scene("ell_b11_slip_c40", "ellipse beta 1.1\nL_up = 1e6 d, c = 40 U0", Lup=1e6,
+                      tend=2.0),
+        ellipse_scene("ell_b11_pressed", "ellipse beta 1.1\nL_up = 100 d, force 40, c = 10", Lup=100,
+                      Y0=0.0, theta0=30.0, tend=1.2, body_opts="force 0 -40", csound=10.0),
     ]
     for f in (1.5, 2.0, 4.0):
         s.append(tg_scene(f"tg_re1000_dt{f:g}", f"Taylor-Green Re 1000\ndtfrac {f:g} (acoustic)",
@@ -307,9 +314,11 @@ def run_lmp(deck, vars_, wd, timeout=600):
     return rc, out, time.time() - t0
 
 
-def load_series(path):
+def load_table(path, ncol):
+    """The rows of a whitespace table with ncol numbers (comment lines and
+    partial or non-numeric lines skipped), as an (n, ncol) array."""
     if not path.exists():
-        return np.zeros((0, 9))
+        return np.zeros((0, ncol))
     rows = []
     for line in path.read_text().splitlines():
         if line.startswith("#") or not line.strip():
@@ -318,9 +327,14 @@ def load_series(path):
             vals = [float(x) for x in line.split()]
         except ValueError:
             continue
-        if len(vals) == 9:
+        if len(vals) == ncol:
             rows.append(vals)
-    return np.array(rows).reshape(-1, 9)
+    return np.array(rows).reshape(-1, ncol)
+
+
+def load_series(path):
+    """series.dat of bench/stability/diag.lmp (9 columns)."""
+    return load_table(path, 9)
 
 
 def judge(scene, rc, out, series, tend):

@@ -41,8 +41,10 @@ CASES = {
     "jeffery_slip": (COUETTE, dict(alpha=2, beta=6, Lfac=20, U=1.8, Le=0.2, tend=8)),
     "jeffery_slip_traction": (COUETTE, dict(alpha=2, beta=6, Lfac=20, U=1.8, Le=0.2, tend=8,
                                             slip_opts="navier traction")),
-    "wall_on": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2, body_opts="force 0 -40")),
-    "wall_off": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2,
+    # csound 10 (c = 10 U0): the scene's own c = 40 holds the body off the wall with and without the interaction
+    "wall_on": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2, csound=10.0,
+                               body_opts="force 0 -40")),
+    "wall_off": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2, csound=10.0,
                                 body_opts="force 0 -40 repulsion no wall/sph no")),
 }
 

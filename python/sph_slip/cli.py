@@ -5,6 +5,7 @@ A case or a sweep that cannot be run (bad parameters, config or options)
 ends with one line "ERROR: <command>: <reason>" on stderr and status 2."""
 import argparse
 import json
+import math
 import sys
 
 from . import levels
@@ -34,6 +35,26 @@ def _params(pairs):
         k, v = p.split("=", 1)
         out[k] = _value(v)
     return out
+
+
+def _summary(res):
+    """One line for people: where the run stopped, the motion and its
+    numbers (classifier over the tail), and the health check."""
+    from .runner import health_summary
+    c = res["classification"]
+    t0, t1 = c["t_window"]
+    stop = {"steady": f"steady at t = {res['time']:.4g}",
+            "time_limit": f"time limit t = {res['time']:.4g} (not shown steady)"}.get(res["stop"], res["stop"])
+    period = "none" if c["period"] is None else f"{c['period']:.4g}"
+    if c["motion"] in ("tumbling", "rolling"):   # theta runs on: its mean says nothing
+        angle = f"{c['turns']:.1f} half turns"
+    else:
+        angle = (f"theta = {math.degrees(c['theta_mean']):.1f} deg "
+                 f"+- {math.degrees(c['theta_amplitude']):.1f}")
+    return (f"ellipse: {stop}: {c['motion']}, period {period}, Y/d = {c['y_eq']:.4f} "
+            f"+- {c['y_amplitude']:.4f}, {angle}, Omega = {c['omega_mean']:.4g} "
+            f"(t = {t0:.4g} to {t1:.4g}); health: {health_summary(res.get('health'))}; "
+            f"{res['steps']} steps in {res['wall_time']:.0f} s")
 
 
 def main(argv=None):
@@ -124,6 +145,7 @@ def main(argv=None):
         if res.get("classification"):
             print(json.dumps({k: res[k] for k in ("case", "status", "stop", "wall_time")}
                              | {"motion": res["classification"]["motion"]}))
+            print(_summary(res))
         return 0
     if a.cmd == "sweep":
         from .sweep import ConfigError, run_sweep

@@ -22,6 +22,7 @@ check (the WARNING lines of fix sph/tvf and fix rigid/ellipse in log.lammps,
 see :func:`health_findings`); an empty list means the check found nothing.
 """
 import hashlib
+import math
 import re
 import json
 import os
@@ -209,13 +210,41 @@ STAT_NAMES = ("Y_mean", "Y_std", "cos2theta_mean", "cos2theta_std", "sin2theta_m
               "sin2theta_std", "Omega_mean")
 
 
+def _whole_turn_windows(t, theta, window, turn=math.pi):
+    """For a body that turns on: bounds (t0, t1, t2) of the last two
+    consecutive windows that each hold the same whole number n of half turns
+    (theta crossing multiples of turn; n the number nearest to window, at
+    least 2), ending at the last crossing. None, so that time windows are
+    used, when there are fewer than 2n + 1 crossings, when theta goes back
+    and forth over the two windows, or when the last crossing is older than
+    1.5 half-turn intervals (the body has stopped turning)."""
+    import numpy as np
+    k = np.floor(theta / turn)
+    tc = t[1:][np.diff(k) != 0]             # first sample past each crossing
+    if len(tc) < 5:
+        return None
+    half = np.median(np.diff(tc[-5:]))
+    if t[-1] - tc[-1] > 1.5 * half:
+        return None
+    n = max(2, int(round(window / half)))
+    if len(tc) < 2 * n + 1:
+        return None
+    span = t >= tc[-2 * n - 1]
+    steps = np.diff(k[span])
+    if not (np.all(steps >= 0) or np.all(steps <= 0)):
+        return None
+    return tc[-2 * n - 1], tc[-n - 1], tc[-1]
+
+
 def steady_state(traj, window, tol, omega_scale=1.0):
     """(steady, details) from traj.dat: steady when every statistic of
     :func:`window_stats` differs by less than tol between the windows
     [t_end - 2W, t_end - W) and [t_end - W, t_end]. Needs 2W of data (and
-    at least 5 samples per window). A tumbling body is steady once W holds
-    whole periods or enough of them that partial periods do not matter: W
-    several periods long. Y/d in units of d; omega_scale e.g. U0/a."""
+    at least 5 samples per window). Y/d in units of d; omega_scale e.g.
+    U0/a. A body that turns on (tumbling, rolling) is compared over two
+    windows of the same whole number of half turns instead, ending at the
+    last crossing (:func:`_whole_turn_windows`): means over a part of a
+    period would differ between the windows with the phase alone."""
     import numpy as np
     d = np.loadtxt(traj, comments="#", ndmin=2)
     if d.shape[0] < 10:
@@ -225,13 +254,20 @@ def steady_state(traj, window, tol, omega_scale=1.0):
         return False, {}
     w2 = t >= t[-1] - window
     w1 = (t >= t[-1] - 2 * window) & ~w2
+    turns = _whole_turn_windows(t, d[:, 3], window)
+    if turns is not None:
+        t0, t1, t2 = turns
+        w1, w2 = (t >= t0) & (t < t1), (t >= t1) & (t < t2)
     if w1.sum() < 5 or w2.sum() < 5:
         return False, {}
     cols = lambda m: (t[m], d[m, 2], d[m, 3], d[m, 6])  # noqa: E731
     s1 = window_stats(*cols(w1), omega_scale)
     s2 = window_stats(*cols(w2), omega_scale)
     diff = np.abs(s2 - s1)
-    return bool(np.all(diff < tol)), dict(zip(STAT_NAMES, diff.round(6).tolist()))
+    out = dict(zip(STAT_NAMES, diff.round(6).tolist()))
+    if turns is not None:
+        out["windows"] = [round(float(x), 6) for x in turns]
+    return bool(np.all(diff < tol)), out
 
 
 # the health-check lines of fix sph/tvf and fix rigid/ellipse (doc/fix_sph_tvf.rst)

@@ -11,6 +11,7 @@
 #include "domain.h"
 #include "error.h"
 #include "sph_ellipse.h"
+#include "sph_slip_parse.h"
 
 #include <algorithm>
 #include <cmath>
@@ -31,13 +32,13 @@ void CreateEllipseBand::command(int narg, char **arg)
     error->all(FLERR, "Illegal create_ellipse_band command: expected type a b xc yc theta dx depth, got {} "
                "arguments", narg);
   const int type = utils::inumeric(FLERR, arg[0], false, lmp);
-  const double a = utils::numeric(FLERR, arg[1], false, lmp);
-  const double b = utils::numeric(FLERR, arg[2], false, lmp);
-  const double xc = utils::numeric(FLERR, arg[3], false, lmp);
-  const double yc = utils::numeric(FLERR, arg[4], false, lmp);
-  const double th = utils::numeric(FLERR, arg[5], false, lmp) * M_PI / 180.0;
-  const double dx = utils::numeric(FLERR, arg[6], false, lmp);
-  const double depth = utils::numeric(FLERR, arg[7], false, lmp);
+  const double a = SPHSlipParse::finite(FLERR, "create_ellipse_band", arg[1], lmp);
+  const double b = SPHSlipParse::finite(FLERR, "create_ellipse_band", arg[2], lmp);
+  const double xc = SPHSlipParse::finite(FLERR, "create_ellipse_band", arg[3], lmp);
+  const double yc = SPHSlipParse::finite(FLERR, "create_ellipse_band", arg[4], lmp);
+  const double th = SPHSlipParse::finite(FLERR, "create_ellipse_band", arg[5], lmp) * M_PI / 180.0;
+  const double dx = SPHSlipParse::finite(FLERR, "create_ellipse_band", arg[6], lmp);
+  const double depth = SPHSlipParse::finite(FLERR, "create_ellipse_band", arg[7], lmp);
   if (type < 1 || type > atom->ntypes)
     error->all(FLERR, "create_ellipse_band: atom type {} is not between 1 and {}", arg[0], atom->ntypes);
   auto finite_positive = [&](double v, const char *name, const char *s) {

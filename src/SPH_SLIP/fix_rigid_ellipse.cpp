@@ -19,6 +19,7 @@
 #include "pair_sph_tvf.h"
 #include "sph_ellipse.h"
 #include "sph_slip_compat.h"
+#include "sph_slip_parse.h"
 #include "update.h"
 
 #include <cmath>
@@ -46,11 +47,11 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
   if (narg < 8) error->all(FLERR, "Illegal fix rigid/ellipse command: expected a b xc yc theta");
-  a = utils::numeric(FLERR, arg[3], false, lmp);
-  b = utils::numeric(FLERR, arg[4], false, lmp);
-  xc[0] = utils::numeric(FLERR, arg[5], false, lmp);
-  xc[1] = utils::numeric(FLERR, arg[6], false, lmp);
-  theta = utils::numeric(FLERR, arg[7], false, lmp) * M_PI / 180.0;
+  a = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[3], lmp);
+  b = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[4], lmp);
+  xc[0] = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[5], lmp);
+  xc[1] = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[6], lmp);
+  theta = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[7], lmp) * M_PI / 180.0;
   if (a <= 0.0 || b <= 0.0) error->all(FLERR, "Fix rigid/ellipse: semi-axes {} {} must be > 0", arg[3], arg[4]);
 
   vc[0] = vc[1] = omega = 0.0;
@@ -66,7 +67,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
       return flag;
     };
     auto positive = [&]() {
-      double x = utils::numeric(FLERR, val, false, lmp);
+      double x = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", val, lmp);
       if (x <= 0.0) error->all(FLERR, "Fix rigid/ellipse: {} {} must be > 0", key, val);
       return x;
     };
@@ -79,13 +80,13 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     else if (strcmp(key, "dr") == 0) drep = positive();
     else if (strcmp(key, "umax") == 0) umax_given = positive();
     else if (strcmp(key, "torque/correct") == 0) torque_correction = yesno();
-    else if (strcmp(key, "omega") == 0) omega = utils::numeric(FLERR, val, false, lmp);
-    else if (strcmp(key, "vx") == 0) vc[0] = utils::numeric(FLERR, val, false, lmp);
-    else if (strcmp(key, "vy") == 0) vc[1] = utils::numeric(FLERR, val, false, lmp);
+    else if (strcmp(key, "omega") == 0) omega = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", val, lmp);
+    else if (strcmp(key, "vx") == 0) vc[0] = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", val, lmp);
+    else if (strcmp(key, "vy") == 0) vc[1] = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", val, lmp);
     else if (strcmp(key, "force") == 0) {
       if (iarg + 2 >= narg) error->all(FLERR, "Illegal fix rigid/ellipse command: force needs fx fy");
-      fext[0] = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      fext[1] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      fext[0] = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[iarg + 1], lmp);
+      fext[1] = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[iarg + 2], lmp);
       iarg += 3;
       continue;
     }
@@ -358,6 +359,25 @@ void FixRigidEllipse::initial_integrate(int /*vflag*/)
   vc[0] += dtf * acc[0];
   vc[1] += dtf * acc[1];
   omega += dtf * alpha;
+  // as for the fluid (fix sph/tvf): a body particle that would move beyond
+  // the kernel support in one step belongs to a run that has blown up; the
+  // state is the same on every rank, so all of them stop here, with the
+  // values, before the particles reach LAMMPS' binning (which would abort on
+  // one rank without a message in the log). !(x <= 1) also catches inf/nan.
+  const double speed = std::hypot(vc[0], vc[1]) + fabs(omega) * MAX(a, b);
+  const double moves = dtv * speed / pair->kernel.cut;
+  if (!(moves <= 1.0)) {
+    if (!std::isfinite(xc[0] + xc[1] + theta + vc[0] + vc[1] + omega))
+      error->all(FLERR,
+                 "Fix rigid/ellipse {}: step {}: the body state is not finite (X {} Y {} theta {} "
+                 "U {} V {} Omega {}; fluid force {} {}, torque {}): the run is unstable",
+                 id, update->ntimestep, xc[0], xc[1], theta, vc[0], vc[1], omega, fsum[0],
+                 fsum[1], tsum);
+    error->all(FLERR,
+               "Fix rigid/ellipse {}: step {}: the body would move {:.3g} kernel supports in one "
+               "step (U {} V {} Omega {}; fluid force {} {}, torque {}): the run is unstable",
+               id, update->ntimestep, moves, vc[0], vc[1], omega, fsum[0], fsum[1], tsum);
+  }
   xc[0] += dtv * vc[0];
   xc[1] += dtv * vc[1];
   theta += dtv * omega;

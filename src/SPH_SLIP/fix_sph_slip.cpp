@@ -16,6 +16,7 @@
 #include "neigh_list.h"
 #include "pair_sph_tvf.h"
 #include "sph_slip_compat.h"
+#include "sph_slip_parse.h"
 #include "update.h"
 
 #include <cmath>
@@ -54,8 +55,8 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
     if (strcmp(key, "plane") == 0) {
       need(6);
       for (int k = 0; k < 3; k++) {
-        point[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
-        normal[k] = utils::numeric(FLERR, arg[iarg + 4 + k], false, lmp);
+        point[k] = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 1 + k], lmp);
+        normal[k] = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 4 + k], lmp);
       }
       const double len = sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
       if (len == 0.0) error->all(FLERR, "Fix sph/slip: plane normal must not be zero");
@@ -67,9 +68,9 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(key, "cylinder") == 0) {
       need(3);
       if (domain->dimension != 2) error->all(FLERR, "Fix sph/slip: cylinder is for 2d simulations");
-      center[0] = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      center[1] = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
-      radius = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      center[0] = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 1], lmp);
+      center[1] = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 2], lmp);
+      radius = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 3], lmp);
       if (!(radius > 0.0) || !std::isfinite(radius))
         error->all(FLERR, "Fix sph/slip: cylinder radius {} must be > 0 and finite", arg[iarg + 3]);
       if (!std::isfinite(center[0]) || !std::isfinite(center[1]))
@@ -92,18 +93,18 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
       need(1);
       if (strcmp(arg[iarg + 1], "inf") == 0) slip = INFINITY;
       else {
-        slip = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        slip = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 1], lmp);
         if (slip < 0.0) error->all(FLERR, "Fix sph/slip: slip length {} must be >= 0", arg[iarg + 1]);
       }
       iarg += 2;
     } else if (strcmp(key, "velocity") == 0) {
       need(3);
-      for (int k = 0; k < 3; k++) vwall[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      for (int k = 0; k < 3; k++) vwall[k] = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 1 + k], lmp);
       moving = 1;
       iarg += 4;
     } else if (strcmp(key, "guard") == 0) {
       need(1);
-      guard = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      guard = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 1], lmp);
       if (guard < 0.0) error->all(FLERR, "Fix sph/slip: guard {} must be >= 0 (0 = off)", arg[iarg + 1]);
       iarg += 2;
     } else
@@ -176,7 +177,10 @@ void FixSPHSlip::init()
       error->all(FLERR, "Fix sph/slip: fix {} ({}) does not describe a surface", surface_id,
                  modify->fix[ifix]->style);
   }
-  SPHSlipCompat::request_fix_full(neighbor, this, 0);
+  // instance_me: a fix re-created at the freed address of an unfixed one
+  // would otherwise file a request LAMMPS takes for the old one's, and it
+  // would never be handed its list (segfault in update_boundary)
+  SPHSlipCompat::request_fix_full(neighbor, this, instance_me);
 
   // a moving wall's particles carry its velocity from the first force on
   if (moving) {

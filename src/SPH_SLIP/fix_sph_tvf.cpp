@@ -15,6 +15,7 @@
 #include "modify.h"
 #include "pair_sph_tvf.h"
 #include "sph_slip_compat.h"
+#include "sph_slip_parse.h"
 #include "update.h"
 
 #include <cmath>
@@ -32,12 +33,12 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 /* ----------------------------------------------------------------------
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
                         [dt/auto fraction] [check N limit warn|error | check no]
-                        [density kicked|staged]
+                        [density kicked|staged] [dt/acoustic C]
 ------------------------------------------------------------------------- */
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), staged(0), pair(nullptr),
-    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), restored(0), fresh(1), vaux_valid(0),
+    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), staged(1), pair(nullptr),
+    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), dt_acoustic(0.25), restored(0), keep_boundary_rho(0), fresh(1), vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
@@ -60,7 +61,7 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       iarg += 2;
     } else if (strcmp(key, "bodyforce") == 0) {
       need(3);
-      for (int k = 0; k < 3; k++) gravity[k] = utils::numeric(FLERR, arg[iarg + 1 + k], false, lmp);
+      for (int k = 0; k < 3; k++) gravity[k] = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1 + k], lmp);
       iarg += 4;
     } else if (strcmp(key, "transport") == 0) {
       need(1);
@@ -70,9 +71,16 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       iarg += 2;
     } else if (strcmp(key, "dt/auto") == 0) {
       need(1);
-      dt_factor = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      dt_factor = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
       if (dt_factor <= 0.0)
         error->all(FLERR, "Fix sph/tvf: dt/auto fraction {} must be > 0", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(key, "dt/acoustic") == 0) {
+      need(1);
+      dt_acoustic = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
+      if (!(dt_acoustic > 0.0) || !std::isfinite(dt_acoustic))
+        error->all(FLERR, "Fix sph/tvf: dt/acoustic coefficient {} must be finite and > 0",
+                   arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(key, "check") == 0) {
       need(1);
@@ -84,7 +92,7 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
         check_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
         if (check_every <= 0)
           error->all(FLERR, "Fix sph/tvf: check interval {} must be > 0 (or: check no)", arg[iarg + 1]);
-        check_limit = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+        check_limit = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 2], lmp);
         if (check_limit <= 0.0)
           error->all(FLERR, "Fix sph/tvf: check density limit {} must be > 0", arg[iarg + 2]);
         if (strcmp(arg[iarg + 3], "warn") == 0) check_action = CHECK_WARN;
@@ -176,7 +184,7 @@ double FixSPHTVF::auto_timestep()
   const double h = pair->kernel.h;
   const double nu = pair->max_viscosity() / pair->eos.rho0;
   const double g = sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]);
-  dt_limits[0] = 0.25 * h / pair->eos.c;
+  dt_limits[0] = dt_acoustic * h / pair->eos.c;
   dt_limits[1] = nu > 0.0 ? 0.125 * h * h / nu : INFINITY;
   dt_limits[2] = g > 0.0 ? 0.25 * sqrt(h / g) : INFINITY;
   return dt_factor * MIN(dt_limits[0], MIN(dt_limits[1], dt_limits[2]));
@@ -207,12 +215,33 @@ void FixSPHTVF::setup_pre_force(int /*vflag*/)
   if (anybad)
     error->all(FLERR, "Fix sph/tvf: an atom has density <= 0 or NaN; set it with 'set ... sph/rho'");
   vaux_valid = 1;
+  // staged: the next continuity pass reads the boundary densities of the last
+  // step's boundary update; the setup one below (at the current state, with
+  // the body's current accelerations) would differ from them, so a restarted
+  // run (or a setup without init(), e.g. LAMMPS' setup_minimal) keeps them:
+  // saved here, put back in setup() after the setup force. Atoms are not
+  // reordered in between (exchange, sort and borders come before).
+  keep_boundary_rho = staged && (restored || !fresh);
+  boundary_rho.clear();
+  if (keep_boundary_rho) boundary_rho.assign(rho, rho + nlocal);
   update_boundaries();
   comm_ghosts();
 }
 
 void FixSPHTVF::setup(int /*vflag*/)
 {
+  if (keep_boundary_rho) {
+    double *rho = atom->rho;
+    int *mask = atom->mask;
+    const int nlocal = atom->nlocal;
+    if ((size_t) nlocal != boundary_rho.size())
+      error->one(FLERR, "Fix sph/tvf: atoms changed between the setup stages ({} -> {})",
+                 boundary_rho.size(), nlocal);
+    for (int i = 0; i < nlocal; i++)
+      if (!(mask[i] & groupbit)) rho[i] = boundary_rho[i];
+    comm_ghosts();
+    keep_boundary_rho = 0;
+  }
   // a restart carries the accelerations of its last step: keep them so that
   // the continued run is the uninterrupted one; so does 'run N pre no'
   // (LAMMPS skips init() then: nothing was changed between the runs), whose

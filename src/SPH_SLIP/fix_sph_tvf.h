@@ -88,8 +88,11 @@ class FixSPHTVF : public Fix {
   double **kick;     // per atom: f/m (3), drho/dt, background acceleration (3)
   double dtv, dtf;
   double dt_factor;  // > 0: automatic time step at this fraction of the limit
+  double dt_acoustic;  // acoustic limit dt_acoustic * h / c
   double dt_limits[3];
   int restored;      // kick[] came from a restart file: keep it at setup
+  int keep_boundary_rho;             // setup: put back the last step's boundary densities
+  std::vector<double> boundary_rho;  // (staged density; see setup_pre_force)
   int fresh;         // init() ran since the last setup: a 'run ... pre no'
                      // continuation has no init(), and keeps kick[] too
   int vaux_valid;    // vaux holds a transport velocity (not on a fresh start)

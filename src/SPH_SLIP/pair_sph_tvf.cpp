@@ -16,6 +16,7 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "sph_slip_compat.h"
+#include "sph_slip_parse.h"
 #include "update.h"
 
 #include <cmath>
@@ -88,7 +89,7 @@ void PairSPHTVF::grow(int n)
 void PairSPHTVF::settings(int narg, char **arg)
 {
   if (narg < 1) error->all(FLERR, "Illegal pair_style sph/tvf command: expected a cutoff");
-  cut_global = utils::numeric(FLERR, arg[0], false, lmp);
+  cut_global = SPHSlipParse::finite(FLERR, "Pair sph/tvf", arg[0], lmp);
   if (cut_global <= 0.0) error->all(FLERR, "Pair style sph/tvf: cutoff {} must be > 0", arg[0]);
   eos.rho0 = 1.0;
   eos.c = -1.0;
@@ -103,18 +104,18 @@ void PairSPHTVF::settings(int narg, char **arg)
       error->all(FLERR, "Illegal pair_style sph/tvf command: keyword {} needs a value", arg[iarg]);
     const char *key = arg[iarg], *val = arg[iarg + 1];
     if (strcmp(key, "c") == 0) {
-      eos.c = utils::numeric(FLERR, val, false, lmp);
+      eos.c = SPHSlipParse::finite(FLERR, "Pair sph/tvf", val, lmp);
       if (eos.c <= 0.0) error->all(FLERR, "Pair style sph/tvf: sound speed c {} must be > 0", val);
     } else if (strcmp(key, "rho0") == 0) {
-      eos.rho0 = utils::numeric(FLERR, val, false, lmp);
+      eos.rho0 = SPHSlipParse::finite(FLERR, "Pair sph/tvf", val, lmp);
       if (eos.rho0 <= 0.0) error->all(FLERR, "Pair style sph/tvf: rho0 {} must be > 0", val);
     } else if (strcmp(key, "pb") == 0) {
-      pb = utils::numeric(FLERR, val, false, lmp);
+      pb = SPHSlipParse::finite(FLERR, "Pair sph/tvf", val, lmp);
       if (pb < 0.0) error->all(FLERR, "Pair style sph/tvf: background pressure pb {} must be >= 0", val);
     } else if (strcmp(key, "chi") == 0) {
-      eos.chi = utils::numeric(FLERR, val, false, lmp);
+      eos.chi = SPHSlipParse::finite(FLERR, "Pair sph/tvf", val, lmp);
     } else if (strcmp(key, "delta") == 0) {
-      delta = utils::numeric(FLERR, val, false, lmp);
+      delta = SPHSlipParse::finite(FLERR, "Pair sph/tvf", val, lmp);
       if (delta < 0.0) error->all(FLERR, "Pair style sph/tvf: density diffusion delta {} must be >= 0", val);
     } else if (strcmp(key, "kernel") == 0) {
       kernel_type = SPHKernel::parse(val);
@@ -140,7 +141,7 @@ void PairSPHTVF::coeff(int narg, char **arg)
   int ilo, ihi, jlo, jhi;
   utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
-  const double eta_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const double eta_one = SPHSlipParse::finite(FLERR, "Pair sph/tvf", arg[2], lmp);
   if (eta_one <= 0.0) error->all(FLERR, "Pair coeff sph/tvf: viscosity eta {} must be > 0", arg[2]);
 
   int count = 0;

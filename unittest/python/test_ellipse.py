@@ -3,6 +3,7 @@ between walls at y = +-2.5 (d = 5 R), b/dx = 5."""
 import pathlib
 
 import numpy as np
+import pytest
 
 from conftest import EXAMPLES, run_lmp
 
@@ -98,8 +99,11 @@ def test_wall_interaction_keeps_the_ellipse_off_the_wall(tmp_path):
     force of 40 (about 100 times its weight M g at g = 1): with the wall
     interaction (SPH contact and repulsion) the gap stays positive and both
     flags show in the output; without it the ellipse overlaps the wall."""
+    # c = 10 U0 (csound 10): with the scene's own c = 40 the fluid in the gap
+    # is four times stiffer and holds the body off the wall (min gap 0.050
+    # with and without the interaction, measured): nothing to keep off
     vars_ = {"common": COMMON, "beta": 1.1, "Lup": 100, "Y0": 0.0, "theta0": 30.0,
-             "tend": 1.2, "traj": "traj.dat"}
+             "tend": 1.2, "traj": "traj.dat", "csound": 10.0}
     runs = {}
     for mode, opts in (("on", "force 0 -40"), ("off", "force 0 -40 repulsion no wall/sph no")):
         wd = tmp_path / mode
@@ -160,3 +164,40 @@ def test_ellipse_in_shear_follows_jeffery(tmp_path):
         ref = _jeffery_omega(theta[late], gamma, a, b)
         err = np.abs(W[late] / ref - 1).max()
         assert err < 0.05, (theta0, err)
+
+
+@pytest.mark.parametrize("force,message", [
+    ("1e30", "the body would move"),          # finite, but far beyond a step's reach
+    ("1e200", "the body state is not finite"),
+])
+def test_runaway_body_stops_with_a_message_in_the_log(tmp_path, force, message):
+    """An absurd external force on the ellipse (issue 13: 'force 1e308 0'
+    aborted in LAMMPS' binning, and with output redirected no message
+    survived): fix rigid/ellipse stops the run in its first step, on every
+    rank, with its message in log.lammps, before the body particles reach
+    the binning (no 'Lost atoms')."""
+    with pytest.raises(RuntimeError) as err:
+        run_lmp(FLAGSHIP, tmp_path, {"common": COMMON, "res": 3, "tend": 0.05,
+                                     "body_opts": f"force {force} 0"}, np=2)
+    assert "Lost atoms" not in str(err.value)
+    log = (tmp_path / "log.lammps").read_text()
+    assert f"ERROR: Fix rigid/ellipse body: step 1: {message}" in log
+    assert "the run is unstable" in log
+
+
+def test_unfix_and_define_again_between_runs(tmp_path):
+    """decks/in.refix (issue 13): fix sph/slip and fix rigid/ellipse unfixed
+    and defined again between two runs crashed (the new fix sph/slip, at the
+    freed address of the old one, filed a neighbour request LAMMPS took for
+    the old one's, and was never handed its list). Now: the walls redefined
+    with the same settings continue exactly like no redefinition (1e-14:
+    the fixes hold no state); the body redefined from its current state runs
+    to the end with a finite state."""
+    body = {}
+    for mode in ("none", "walls", "body"):
+        wd = tmp_path / mode
+        wd.mkdir()
+        out = run_lmp(DECKS / "in.refix", wd, {"mode": mode, "common": COMMON})
+        body[mode] = np.array([float(v) for v in out.split("BODY")[-1].split()[:6]])
+    assert np.all(np.isfinite(body["body"]))
+    assert np.abs(body["walls"] - body["none"]).max() <= 1e-14, body["walls"] - body["none"]

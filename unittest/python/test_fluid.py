@@ -71,21 +71,28 @@ def test_restart_continues_uninterrupted_run(tmp_path):
 @pytest.mark.parametrize("reset", [0, 10])
 def test_sound_wave_keeps_its_amplitude_with_staged_density(tmp_path, reset):
     """A standing sound wave in a periodic box (decks/in.acoustic, c = 10,
-    eta = 1e-4, dt/auto 1, fix sph/tvf density staged) over 20 periods: the
-    largest kinetic energy of each period stays within [0.98, 1] of the
-    initial one (viscous decay nu k^2 t = 0.8%)."""
+    eta = 1e-4, dt/auto 1, density staged: the fix's default, given
+    explicitly by the deck) over 54 periods (t = 5.5; period 2 pi/omega =
+    0.1005 with the lattice's omega = 62.51, doc/integration.rst): the
+    largest kinetic energy of each period stays within 2% (issue 12's bound)
+    of the viscous envelope exp(-nu k^2 t) of the Morris term (2.2% of decay
+    by t = 5.5); the leapfrog keeps a sound mode's amplitude exactly, so what
+    is left is the viscous decay (measured within 0.1% of it; the kicked
+    staging: x2.4e5 by t = 1)."""
     run_lmp(DECKS / "in.acoustic", tmp_path,
-            {"reset": reset, "tend": 2.0, "every": 2, "out": "ke.dat", "density": "staged"})
+            {"reset": reset, "tend": 5.5, "every": 2, "out": "ke.dat"})
     t, ke = np.loadtxt(tmp_path / "ke.dat", usecols=(0, 1)).T
     ke /= ke[0]
     assert np.all(np.isfinite(ke))
-    peaks = [ke[(t > a) & (t <= a + 0.1 + 1e-12)].max() for a in np.arange(0.0, 2.0 - 1e-9, 0.1)]
-    assert max(peaks) <= 1.0 + 1e-6, max(peaks)
-    assert min(peaks) >= 0.98, min(peaks)
+    period, nu_k2 = 2 * np.pi / 62.51, 1e-4 * (2 * np.pi) ** 2
+    starts = np.arange(0.0, 5.5 - period, period)
+    assert len(starts) >= 50
+    dev = [ke[(t >= a) & (t < a + period)].max() / np.exp(-nu_k2 * a) - 1 for a in starts]
+    assert max(np.abs(dev)) < 0.02, (min(dev), max(dev))
 
 
 def test_sound_wave_grows_with_kicked_density(tmp_path):
-    """The same wave with the default density kicked (the density half-kicked
+    """The same wave with density kicked (the density half-kicked
     with the last drho/dt, as the velocity): explicit Euler in the acoustic
     coupling, each mode grows by sqrt(1 + w^2 dt^2) per step; the kinetic
     energy is more than 10 times its start by t = 1 (measured 2.4e5 with

@@ -52,37 +52,47 @@ def _dump_frames(path):
 # 1. the default method across the paper's range, coarse and short
 # ---------------------------------------------------------------------------
 
-# (beta, Re, Lup/d, cfac, tend).  tend: at Re 1, t = 1 is 1 to 3.3 viscous
+# (beta, Re, Lup/d, Llo/d, tend).  tend: at Re 1, t = 1 is 1 to 3.3 viscous
 # times d^2/nu (d = beta a); at Re 10 the acoustic limit of dt is 10 times
 # smaller (c = 10 U0) and t = 0.2 takes about as many steps (~1000).  The
-# slip case has cfac 40: METHOD.md asks for c ~ 10 U_max, and free slip on
-# the upper wall raises the largest velocity of the undisturbed profile
-# from U0 to 4 U0 (with the default cfac 10 it reached 3.3%, measured).
+# scene picks the sound speed from the flow it will have (Morris, Fox and
+# Zhu 1997; examples/common/ellipse_channel.lmp): at Re 1 the body-force
+# criterion binds (c = 14-19 U0), with slip the peak of the slip profile
+# (free slip on the upper wall: 4 U0, c = 40; 2 d: 2.25 U0; 0.4 d on both
+# walls: 1.8 U0), at Re 10 Mach 0.1.  The slip cases span the reference
+# study's range (slip up to 2 d on one wall, 0.4 d on both).
 RANGE = [
-    (1.1, 1, 0.0, 10, 1.0), (1.4, 1, 0.0, 10, 1.0), (2.0, 1, 0.0, 10, 1.0),
-    (1.1, 10, 0.0, 10, 0.2), (1.4, 10, 0.0, 10, 0.2), (2.0, 10, 0.0, 10, 0.2),
-    (1.4, 1, 1e6, 40, 1.0),
+    (1.1, 1, 0.0, 0.0, 1.0), (1.4, 1, 0.0, 0.0, 1.0), (2.0, 1, 0.0, 0.0, 1.0),
+    (1.1, 10, 0.0, 0.0, 0.2), (1.4, 10, 0.0, 0.0, 0.2), (2.0, 10, 0.0, 0.0, 0.2),
+    (1.4, 1, 1e6, 0.0, 1.0), (1.4, 1, 2.0, 0.0, 1.0), (1.4, 10, 2.0, 0.0, 0.2),
+    (1.4, 10, 0.4, 0.4, 0.2),
 ]
-# Measured (res 3, tend 2): at beta 1.1, Re 1 the fluid in the 2.4 dx gap
-# between the ellipse and the upper wall is compressed and expanded by the
-# lubrication pressure, |rho/rho0 - 1| = 3.5% at t = 0.31, 6.7% at t = 1.0,
-# 9.4% at t = 1.3.  At Re 10 (c = 100 instead of 10, viscous pressure only
-# 10 x larger) it stays below 3%.  So c = 10 U0 is not enough to keep this
-# case weakly compressible; the map (doc/stability.rst) has the numbers.
+# Density deviation of the fluid, measured (res 3, density staged, the
+# scene's sound speed): beta >= 1.4 at most 0.84% (Re 1; slip cases
+# 0.04-0.67%): the target of a weakly compressible scene, 1%.  beta 1.1
+# (the ellipse 2.3 dx from the upper wall): 3.3% (Re 1; the known excess,
+# 10% above the 3% limit), 2.1% (Re 10), and 1.6% with Lup 2 d at Re 1 (not
+# in the range); at res 5 1.9%, 1.3%, 1.8%, in the gap at the ellipse's
+# surface.  There the deviation falls as 1/c, not 1/c^2 (res 5, Re 1: 1.9%,
+# 0.84%, 0.43% at c = 19, 38, 76): the Morris criteria do not cover the gap,
+# so beta 1.1 keeps the health check's 3% and (1.1, 1) its known excess.
+DRHO_TARGET = 0.01
+DRHO_GAP = {1.1: DRHO_MAX}
 DENSITY_EXCEEDED = {(1.1, 1)}
 
 
-def _flagship(tmp_path, beta, Re, Lup, cfac, tend):
+def _flagship(tmp_path, beta, Re, Lup, Llo, tend):
     out = run_lmp(FLAGSHIP, tmp_path, {"common": ELLIPSE_COMMON, "res": 3, "beta": beta, "Re": Re,
-                                        "Lup": Lup, "cfac": cfac, "tend": tend, "dump": 100})
+                                        "Lup": Lup, "Llo": Llo, "tend": tend, "dump": 100})
     frames = _dump_frames(tmp_path / "flow.dump")
     return out, np.loadtxt(tmp_path / "traj.dat"), frames
 
 
-@pytest.mark.parametrize("beta,Re,Lup,cfac,tend", RANGE)
-def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, cfac, tend):
-    out, traj, frames = _flagship(tmp_path, beta, Re, Lup, cfac, tend)
+@pytest.mark.parametrize("beta,Re,Lup,Llo,tend", RANGE)
+def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, Llo, tend):
+    out, traj, frames = _flagship(tmp_path, beta, Re, Lup, Llo, tend)
     assert "ERROR" not in out
+    assert "binding criterion" in out     # the scene says which sound speed criterion binds
     m = re.search(r"at t=([0-9.]+) Y/d=(\S+) theta=(\S+) rad, Omega=(\S+)", out)
     assert m and abs(float(m.group(1)) - tend) < 0.01, out[-500:]
     assert all(np.isfinite(float(m.group(k))) for k in (2, 3, 4))
@@ -98,7 +108,7 @@ def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, cfac
     if (beta, Re) in DENSITY_EXCEEDED:
         assert max(drho) > DRHO_MAX, "the known density excess is gone: update doc/stability.rst"
     else:
-        assert max(drho) < DRHO_MAX, max(drho)
+        assert max(drho) < DRHO_GAP.get(beta, DRHO_TARGET), max(drho)
     # the package's own health check agrees: no overlap, no fluid in the
     # ellipse or beyond a wall, and a density warning only for the known excess
     assert "WARNING: Fix rigid/ellipse" not in out
@@ -141,20 +151,22 @@ def _names(res):
     return [f[0] for f in res["failures"]]
 
 
-def test_time_step_four_times_the_acoustic_limit_is_reported(tmp_path):
-    """Taylor-Green, Re 1000, 40 x 40, dtfrac 4 (c dt / h = 1): the kinetic
+def test_time_step_six_times_the_acoustic_limit_is_reported(tmp_path):
+    """Taylor-Green, Re 1000, 40 x 40, dtfrac 6 (c dt / h = 1.5): the kinetic
     energy explodes within a few steps while every value is still finite.
     fix sph/tvf stops the run at the first particle that would drift beyond
     the kernel support in one step, with its message (before that check the
     particles were thrown out of the box: LAMMPS' 'Lost atoms', or a crash
-    in its binning). The judge reports the drift."""
-    res = BENCH.run_case(_scene("tg_re1000_dt4", tend=0.1, sample=1), "base", tmp_path)
+    in its binning). The judge reports the drift. (With the staged density
+    dtfrac 4, the map's scene, runs to its end with the density at 12%
+    instead: doc/integration.rst has the limits, 0.8 to 1.0 h/c.)"""
+    res = BENCH.run_case(_scene("tg_re1000_dt4", tend=0.1, sample=1, dtfrac=6.0), "base", tmp_path)
     out = (tmp_path / "tg_re1000_dt4" / "base" / "stdout.txt").read_text()
     assert res["rc"] != 0 and "kernel supports in one step" in out and "the run is unstable" in out
     assert "Lost atoms" not in out
     assert res["status"] == "unstable" and res["severity"] == "hard"
     assert res["primary"][0] == "drift"
-    assert res["t_last"] < 0.05                  # within 20 steps of dt = 2.5e-3
+    assert res["t_last"] < 0.075                 # within 20 steps of dt = 3.75e-3
 
 
 def test_guard_off_on_a_crowded_wall_stops_with_the_unstable_message(tmp_path):
@@ -174,41 +186,43 @@ def _warning_steps(out, what):
 
 
 def test_silent_failure_of_the_high_re_channel_is_caught(tmp_path):
-    """Channel at Re = U0 d / nu = 1000 started on the laminar profile, the
-    baseline method: LAMMPS runs on without any error, but by t = 4 the
-    density deviation exceeds 3% and fluid particles are inside the walls;
-    with chifac 1 (p = c^2 rho) the same run stays within every limit.
+    """Channel at Re = U0 d / nu = 1000 started on the laminar profile.  With
+    the density kicked (the staging before 17 Dec 2026) LAMMPS runs on
+    without any error, but by t = 4 the density deviation exceeds 3% and
+    fluid particles are inside the walls (measured: 46% and a wall crossing
+    at t = 3.6 of 10); with the default density staged the same run stays
+    within every limit (measured max |rho/rho0 - 1| 1.2e-4): the explicit
+    Euler acoustic coupling was the failure (doc/integration.rst).
 
     The package says so itself: fix sph/tvf's health check (every 100 steps,
     limit 3%, the deck's default) prints a WARNING for each.  The judge samples
     every 50 steps, so each first warning comes at most one check interval
     after the judge's first failing sample, and not before it."""
-    base = BENCH.run_case(_scene("chan_re1000", tend=4.0), "base", tmp_path)
+    base = BENCH.run_case(_scene("chan_re1000", tend=4.0), "kicked", tmp_path)
     assert base["rc"] == 0 and base["reached"]
     assert {"density", "wall crossing"} <= set(_names(base))
-    out = (tmp_path / "chan_re1000" / "base" / "stdout.txt").read_text()
+    out = (tmp_path / "chan_re1000" / "kicked" / "stdout.txt").read_text()
     first = {f[0]: f[1] for f in reversed(base["failures"])}
     for what, name in (("density", "density"), ("wall", "wall crossing")):
         steps = _warning_steps(out, what)
         assert steps, f"no health-check warning about {what}"
         judged = round(first[name] / base["dt"])
         assert judged <= steps[0] <= judged + 100, (what, steps[0], judged)
-    chi = BENCH.run_case(_scene("chan_re1000", tend=4.0), "chi1", tmp_path)
-    assert chi["status"] == "stable", chi["failures"]
-    chi_out = (tmp_path / "chan_re1000" / "chi1" / "stdout.txt").read_text()
-    assert "WARNING: Fix sph/tvf" not in chi_out
+    staged = BENCH.run_case(_scene("chan_re1000", tend=4.0), "base", tmp_path)
+    assert staged["status"] == "stable", staged["failures"]
+    assert "WARNING: Fix sph/tvf" not in (tmp_path / "chan_re1000" / "base" / "stdout.txt").read_text()
 
 
 def test_health_check_error_stops_the_high_re_channel_at_the_first_excess(tmp_path):
-    """The same run with 'check 100 0.03 error' stops with an ERROR at the step
-    of the first density warning of the warn run (serial runs are
+    """The same run (density kicked) with 'check 100 0.03 error' stops with an
+    ERROR at the step of the first density warning of the warn run (serial runs are
     deterministic), instead of running on to the end."""
-    warn = BENCH.run_case(_scene("chan_re1000", tend=4.0), "base", tmp_path / "warn")
-    first = _warning_steps((tmp_path / "warn" / "chan_re1000" / "base" / "stdout.txt").read_text(),
+    warn = BENCH.run_case(_scene("chan_re1000", tend=4.0), "kicked", tmp_path / "warn")
+    first = _warning_steps((tmp_path / "warn" / "chan_re1000" / "kicked" / "stdout.txt").read_text(),
                            "density")[0]
-    err = BENCH.run_case(_scene("chan_re1000", tend=4.0, check="100 0.03 error"), "base",
+    err = BENCH.run_case(_scene("chan_re1000", tend=4.0, check="100 0.03 error"), "kicked",
                          tmp_path / "err")
-    out = (tmp_path / "err" / "chan_re1000" / "base" / "stdout.txt").read_text()
+    out = (tmp_path / "err" / "chan_re1000" / "kicked" / "stdout.txt").read_text()
     assert err["rc"] != 0 and not err["reached"]
     assert re.search(r"^ERROR: Fix sph/tvf tvf: step \d+: the fluid density deviates .* no longer "
                      r"weakly compressible", out, re.M)
@@ -238,10 +252,14 @@ def test_ellipse_overlap_without_wall_interaction_shows_in_the_gap(tmp_path):
 
 
 def test_tensile_instability_without_transport_velocity_shows_as_disorder(tmp_path):
-    """Taylor-Green at Re 1000 (40 x 40): without the transport velocity two
-    fluid particles come closer than 0.5 dx by t = 0.1; with it no pair does
-    (over the whole t <= 5 of the map, and here over t <= 0.5)."""
-    off = BENCH.run_case(_scene("tg_re1000", tend=0.5), "transport_no", tmp_path)
+    """Taylor-Green at Re 1000 (40 x 40) with the example deck's pb = 4 rho0 c^2
+    and density diffusion 0.1 (examples/taylor_green): without the transport
+    velocity two fluid particles come closer than 0.5 dx by t = 0.1; with it
+    no pair does over t <= 0.5.  (With METHOD.md's pb = rho0 c^2 and no
+    diffusion, the map's scene, a pair comes that close at t = 0.16 even with
+    the transport velocity: doc/stability.rst.)"""
+    kw = dict(tend=0.5, pbfac=4.0, delta=0.1)
+    off = BENCH.run_case(_scene("tg_re1000", **kw), "transport_no", tmp_path)
     assert "disorder" in _names(off) and off["crowd_max"] >= 1
-    on = BENCH.run_case(_scene("tg_re1000", tend=0.5), "base", tmp_path)
+    on = BENCH.run_case(_scene("tg_re1000", **kw), "base", tmp_path)
     assert "disorder" not in _names(on) and on["crowd_max"] == 0

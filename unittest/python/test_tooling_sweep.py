@@ -129,8 +129,8 @@ def test_cli_run_and_list(tmp_path):
 def test_health_findings_reach_result_and_table(tmp_path):
     """The package's health-check warnings end up in result.json and in the
     `table` command. beta 1.1 at Re 1 (b/dx 3, t = 1) has the known density
-    excess of doc/stability.rst (3.5% at t = 0.31, 6.7% at t = 1.0, measured
-    from the dumps); beta 1.4 at Re 1 stays below 3% (test_stability's range
+    excess of doc/stability.rst (3.3% at the scene's c = 19, density staged,
+    measured from the dumps; 6.7% at c = 10 with the kicked density); beta 1.4 at Re 1 stays below 3% (test_stability's range
     test) and reports nothing."""
     env = {k: v for k, v in os.environ.items() if not k.startswith(runner._MPI_ENV_PREFIXES)}
     runs = tmp_path / "runs"
@@ -185,11 +185,57 @@ def test_steady_state_criterion_on_synthetic_series(tmp_path):
         np.savetxt(tmp_path / name, d, header="time X/d Y/d theta U V Omega gl gu rep")
         return tmp_path / name
     ok, diff = runner.steady_state(write("a.dat", Y), window=10.0, tol=0.01, omega_scale=1.0)
-    assert ok and max(diff.values()) < 1e-3, diff
+    assert ok and max(v for k, v in diff.items() if k != "windows") < 1e-3, diff
     ok, diff = runner.steady_state(write("b.dat", Y + 0.005 * t), window=10.0, tol=0.01)
     assert not ok and abs(diff["Y_mean"] - 0.05) < 1e-3, diff
     ok, _ = runner.steady_state(write("c.dat", Y), window=25.0, tol=0.01)
     assert not ok
+
+
+def test_steady_state_of_a_tumbling_body_uses_whole_turns(tmp_path):
+    """A tumbling series whose period does not divide the window (P = 2.3,
+    window 4: 1.74 periods): over plain time windows the means of cos 2theta
+    differ with the phase alone (by more than 0.05 here), so a steady tumble
+    would never be seen; the criterion compares two windows of the same
+    whole number of half turns (ending at the last crossing) and finds it
+    steady to within the window bounds' resolution (one sample, 0.01, in a
+    window of 4.6: 2 x 0.01/4.6 = 4.3e-3 of a unit amplitude), and still sees
+    a drift of Y/d of 0.02 per window."""
+    t = np.linspace(0, 30, 3001)
+    P = 2.3
+    theta = -np.pi * t / P - 0.3 * np.sin(2 * np.pi * t / P)   # uneven rotation
+    W = np.gradient(theta, t)
+    def write(name, y):
+        d = np.column_stack([t, t, y, theta, 0 * t, 0 * t, W, 0.1 + 0 * t, 0.1 + 0 * t, 0 * t])
+        np.savetxt(tmp_path / name, d, header="time X/d Y/d theta U V Omega gl gu rep")
+        return tmp_path / name
+    Y = 0.3 + 0.02 * np.sin(2 * np.pi * t / P)
+    # the plain time windows, for the record: phase alone makes them differ
+    late = t >= 22
+    w1, w2 = late & (t < 26), t >= 26
+    c = np.cos(2 * theta)
+    assert abs(c[w1].mean() - c[w2].mean()) > 0.05
+    ok, diff = runner.steady_state(write("a.dat", Y), window=4.0, tol=0.005)
+    assert ok and "windows" in diff and max(v for k, v in diff.items() if k != "windows") < 4.3e-3, diff
+    t0, t1, t2 = diff["windows"]
+    assert abs((t1 - t0) - (t2 - t1)) < 0.05 and abs((t2 - t1) / P - round((t2 - t1) / P)) < 0.05
+    ok, diff = runner.steady_state(write("b.dat", Y + 0.02 * t / 4.6), window=4.0, tol=0.005)
+    assert not ok and diff["Y_mean"] > 0.01, diff
+    # counter-clockwise: the same windows
+    theta_ccw = -theta
+    d = np.column_stack([t, t, Y, theta_ccw, 0 * t, 0 * t, -W, 0.1 + 0 * t, 0.1 + 0 * t, 0 * t])
+    np.savetxt(tmp_path / "ccw.dat", d, header="time X/d Y/d theta U V Omega gl gu rep")
+    ok, diff = runner.steady_state(tmp_path / "ccw.dat", window=4.0, tol=0.005)
+    assert ok and "windows" in diff, diff
+    # an oscillation across a multiple of pi and a body that stopped turning
+    # at t = 15: time windows (no 'windows' key), whatever the result
+    for name, th in (("osc.dat", np.pi + 0.5 * np.sin(2 * np.pi * t / P)),
+                     ("stop.dat", np.where(t < 15, theta, np.interp(15, t, theta)))):
+        d = np.column_stack([t, t, Y, th, 0 * t, 0 * t, np.gradient(th, t), 0.1 + 0 * t,
+                             0.1 + 0 * t, 0 * t])
+        np.savetxt(tmp_path / name, d, header="time X/d Y/d theta U V Omega gl gu rep")
+        ok, diff = runner.steady_state(tmp_path / name, window=4.0, tol=0.005)
+        assert "windows" not in diff, (name, diff)
 
 
 def test_run_stops_at_steady_state_and_segments_equal_one_run(tmp_path):
