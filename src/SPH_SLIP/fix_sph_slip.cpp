@@ -71,10 +71,9 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
       center[0] = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 1], lmp);
       center[1] = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 2], lmp);
       radius = SPHSlipParse::finite(FLERR, "Fix sph/slip", arg[iarg + 3], lmp);
-      if (!(radius > 0.0) || !std::isfinite(radius))
+      // (finite: SPHSlipParse::finite)
+      if (!(radius > 0.0))
         error->all(FLERR, "Fix sph/slip: cylinder radius {} must be > 0 and finite", arg[iarg + 3]);
-      if (!std::isfinite(center[0]) || !std::isfinite(center[1]))
-        error->all(FLERR, "Fix sph/slip: cylinder axis {} {} must be finite", arg[iarg + 1], arg[iarg + 2]);
       cylinder = 1;
       have_geometry = 1;
       iarg += 4;

@@ -38,7 +38,8 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), staged(1), pair(nullptr),
-    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), dt_acoustic(0.25), restored(0), keep_boundary_rho(0), fresh(1), vaux_valid(0),
+    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), dt_acoustic(0.25), restored(0),
+    keep_boundary_rho(0), fresh(1), vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
@@ -78,7 +79,7 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(key, "dt/acoustic") == 0) {
       need(1);
       dt_acoustic = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
-      if (!(dt_acoustic > 0.0) || !std::isfinite(dt_acoustic))
+      if (!(dt_acoustic > 0.0))
         error->all(FLERR, "Fix sph/tvf: dt/acoustic coefficient {} must be finite and > 0",
                    arg[iarg + 1]);
       iarg += 2;
