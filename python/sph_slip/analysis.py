@@ -4,6 +4,9 @@ examples/ellipse/in.ellipse run with ``-var dump N`` writes ``flow.dump``
 (columns ``id type x y vx vy c_rhoatom``, 2D, walls at y = -d, +d, periodic
 in x) and always ``scene.json`` (a, b, d, dx, Lx, rc, c, rho0, nu, fb, U0,
 slip lengths Lup, Llo, Le in absolute length units, fluid_type, body_type).
+A run through sph_slip.runner adds the pair style's ``kernel``, ``h`` and
+``chi`` (read from the pair_style command in log.lammps); the analysis uses
+them (:func:`kernel_settings`).
 
 Reading (:func:`load`): MDAnalysis' ``LAMMPSDUMP`` reader (``DumpReader``)
 provides the frames, the topology (ids, types) and the positions. Two
@@ -28,16 +31,23 @@ Analysis (frames from :func:`load`):
 
 * :func:`velocity_profile`: binned fluid x-velocity across the channel
   against :func:`sph_slip.analytic.poiseuille_slip` for the scene;
-* :func:`pressure_grid`: p = c^2 (rho - rho0) + chi on a uniform grid;
+* :func:`pressure_grid`: p = c^2 (rho - rho0) + chi on a uniform grid (chi
+  the scene's);
 * :func:`ellipse_pose`: centre and angle of the ellipse from its particles;
 * :func:`surface_pressure`: p just outside the ellipse against the angle
   gamma from the major axis.
 
 Interpolation (:func:`interpolate`): Shepard-normalised SPH sum over the
-fluid particles, f(r) = sum_j f_j V_j W(|r - r_j|) / sum_j V_j W, quintic
-spline kernel with h = dx (support 3h), V_j = m / rho_j with m = dx^2 (2D,
-the deck's ``mass * dx^2``), periodic in x; NaN where no fluid particle is
-within 3h. Pressures are normalised by 0.5 rho0 U0^2.
+fluid particles, f(r) = sum_j f_j V_j W(|r - r_j|) / sum_j V_j W, with the
+kernel and smoothing length h of the run (scene.json's ``kernel`` and ``h``:
+quintic, support 3h, or Wendland C2 / C4, support 2h, as in
+src/SPH_SLIP/sph_kernel.h), V_j = m / rho_j with m = dx^2 (2D, the deck's
+``mass * dx^2``), periodic in x; NaN where no fluid particle is within the
+support. A scene.json without ``kernel`` (written by the deck alone, or
+before the runner recorded it) is taken as the deck's default, the quintic
+with h = dx, and chi = 0, with a warning; a kernel the analysis does not
+implement, or a scene whose rc contradicts the assumption, is an error.
+Pressures are normalised by 0.5 rho0 U0^2.
 """
 from dataclasses import dataclass
 import importlib
@@ -53,6 +63,8 @@ from .analytic import poiseuille_slip
 
 KAPPA = 3.0                         # quintic support radius / h
 QUINTIC_NORM_2D = 7.0 / (478.0 * math.pi)
+WENDLAND_C2_NORM_2D = 7.0 / (4.0 * math.pi)
+WENDLAND_C4_NORM_2D = 9.0 / (4.0 * math.pi)
 DENSITY_COLUMNS = ("c_rhoatom", "rho", "c_rho", "density")
 
 
@@ -266,9 +278,96 @@ def quintic(r, h):
     return QUINTIC_NORM_2D / (h * h) * w
 
 
-def pressure(frame, chi=0.0):
-    """Per-particle EOS pressure c^2 (rho - rho0) + chi."""
+def wendland_c2(r, h):
+    """2D Wendland C2 W(r, h), support 2h (sph_kernel.h's WendlandC2)."""
+    q = np.asarray(r, float) / h
+    a = np.clip(1.0 - 0.5 * q, 0, None)
+    return WENDLAND_C2_NORM_2D / (h * h) * a ** 4 * (2.0 * q + 1.0)
+
+
+def wendland_c4(r, h):
+    """2D Wendland C4 W(r, h), support 2h (sph_kernel.h's WendlandC4)."""
+    q = np.asarray(r, float) / h
+    a = np.clip(1.0 - 0.5 * q, 0, None)
+    return WENDLAND_C4_NORM_2D / (h * h) * a ** 6 * ((35.0 / 12.0) * q * q + 3.0 * q + 1.0)
+
+
+# name (as pair sph/tvf's kernel keyword) -> (W(r, h), support radius / h)
+KERNELS = {"quintic": (quintic, 3.0), "wendland/c2": (wendland_c2, 2.0),
+           "wendland/c4": (wendland_c4, 2.0)}
+
+
+@dataclass
+class KernelSettings:
+    name: str
+    h: float
+    support: float           # support radius / h
+    chi: float
+    assumed: tuple = ()      # the keys scene.json lacked and that were assumed
+
+    def W(self, r):
+        return KERNELS[self.name][0](r, self.h)
+
+    @property
+    def radius(self):
+        return self.support * self.h
+
+
+def kernel_settings(scene, warn=True):
+    """The kernel, h and chi of the run a scene.json describes.
+
+    ``kernel`` present: one of :data:`KERNELS` (else ValueError); h is
+    scene["h"], or rc / support; when both are given they must agree.
+    ``kernel`` absent: the deck's default is assumed, the quintic with
+    h = dx (an error when the scene's rc is not 3 dx, which contradicts
+    it). ``chi`` absent: 0 is assumed. Assumptions are listed in
+    ``assumed`` and, with warn, reported by a warning."""
+    assumed = []
+    name = scene.get("kernel")
+    if name is None:
+        name, assumed = "quintic", ["kernel (quintic, h = dx)"]
+        h = float(scene["dx"])
+        if "rc" in scene and not math.isclose(float(scene["rc"]), 3.0 * h, rel_tol=1e-9):
+            raise ValueError(f"scene.json records no kernel, and its rc = {scene['rc']!r} is not "
+                             f"3 dx (= {3.0 * h!r}) as the assumed quintic with h = dx needs: "
+                             "add kernel and h to scene.json (the run's pair_style sph/tvf)")
+    else:
+        if name not in KERNELS:
+            raise ValueError(f"scene.json: kernel {name!r} is not one the analysis implements "
+                             f"({', '.join(KERNELS)})")
+        support = KERNELS[name][1]
+        if "h" in scene:
+            h = float(scene["h"])
+            if "rc" in scene and not math.isclose(float(scene["rc"]), support * h, rel_tol=1e-9):
+                raise ValueError(f"scene.json: rc = {scene['rc']!r} is not {support:g} h "
+                                 f"(h = {h!r}) as kernel {name} has it")
+        elif "rc" in scene:
+            h = float(scene["rc"]) / support
+        else:
+            raise ValueError(f"scene.json: kernel {name} without h or rc: the smoothing length "
+                             "is unknown")
+    if not h > 0:
+        raise ValueError(f"scene.json: smoothing length h = {h!r} must be positive")
+    chi = scene.get("chi")
+    if chi is None:
+        chi = 0.0
+        assumed.append("chi (0)")
+    chi = float(chi)
+    if not math.isfinite(chi):
+        raise ValueError(f"scene.json: chi = {scene['chi']!r} is not a finite number")
+    if assumed and warn:
+        warnings.warn(f"scene.json records no {' and no '.join(a.split(' ', 1)[0] for a in assumed)}: "
+                      f"assuming {', '.join(assumed)}, the deck's defaults", stacklevel=3)
+    return KernelSettings(name=name, h=h, support=KERNELS[name][1], chi=chi,
+                          assumed=tuple(assumed))
+
+
+def pressure(frame, chi=None):
+    """Per-particle EOS pressure c^2 (rho - rho0) + chi (chi: the scene's,
+    see :func:`kernel_settings`, unless given)."""
     s = frame.scene
+    if chi is None:
+        chi = kernel_settings(s).chi
     return s["c"] ** 2 * (frame.density - s.get("rho0", 1.0)) + chi
 
 
@@ -279,27 +378,32 @@ def _p_scale(scene):
 def interpolate(frame, points, values, h=None):
     """Shepard-normalised SPH interpolation of per-particle `values` (all
     particles; only the fluid ones are used) at `points` (M, 2): the module
-    docstring's sum, periodic in x. NaN where no fluid particle is within 3h."""
+    docstring's sum with the scene's kernel (:func:`kernel_settings`; h, if
+    given, replaces its smoothing length), periodic in x. NaN where no fluid
+    particle is within the kernel's support."""
     if frame.density is None:
         raise ValueError("the dump has no density column (c_rhoatom)")
     s = frame.scene
-    h = s["dx"] if h is None else h
+    ks = kernel_settings(s)
+    kern = KERNELS[ks.name][0]
+    h = ks.h if h is None else h
+    radius = ks.support * h
     fluid = frame.of_type(s.get("fluid_type", 1))
     xy = frame.positions[fluid]
     f = np.asarray(values, float)[fluid]
     vol = s["dx"] ** 2 / frame.density[fluid]
     x0, L = frame.lo[0], frame.Lx
     # periodic images of the particles within the support of the x ends
-    lo_img = xy[:, 0] < x0 + KAPPA * h
-    hi_img = xy[:, 0] >= x0 + L - KAPPA * h
+    lo_img = xy[:, 0] < x0 + radius
+    hi_img = xy[:, 0] >= x0 + L - radius
     xy = np.vstack([xy, xy[lo_img] + [L, 0.0], xy[hi_img] - [L, 0.0]])
     f = np.concatenate([f, f[lo_img], f[hi_img]])
     vol = np.concatenate([vol, vol[lo_img], vol[hi_img]])
     pts = np.array(points, float).reshape(-1, 2)
     pts[:, 0] = x0 + np.mod(pts[:, 0] - x0, L)
-    pairs = cKDTree(pts).sparse_distance_matrix(cKDTree(xy), KAPPA * h, output_type="ndarray")
+    pairs = cKDTree(pts).sparse_distance_matrix(cKDTree(xy), radius, output_type="ndarray")
     i, j = pairs["i"], pairs["j"]
-    w = vol[j] * quintic(pairs["v"], h)
+    w = vol[j] * kern(pairs["v"], h)
     num = np.bincount(i, w * f[j], minlength=len(pts))
     den = np.bincount(i, w, minlength=len(pts))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -410,11 +514,11 @@ class Grid:
     p: np.ndarray            # (ny, nx) p / (0.5 rho0 U0^2), NaN without fluid
 
 
-def pressure_grid(frame, nx=200, ny=None, chi=0.0, mask_body=True):
-    """Pressure c^2 (rho - rho0) + chi of the fluid on the cell centres of a
+def pressure_grid(frame, nx=200, ny=None, chi=None, mask_body=True):
+    """Pressure c^2 (rho - rho0) + chi (default the scene's) of the fluid on the cell centres of a
     uniform nx x ny grid over [xlo, xhi) x [-d, d] (ny default: keeps the
     cells square), by :func:`interpolate`, normalised by 0.5 rho0 U0^2.
-    NaN without a fluid particle within 3h and, with mask_body, inside the
+    NaN without a fluid particle within the kernel's support and, with mask_body, inside the
     fitted ellipse (when the frame has body particles)."""
     s = frame.scene
     d, L, x0 = s["d"], frame.Lx, frame.lo[0]
@@ -443,7 +547,7 @@ class SurfacePressure:
     pose: Pose
 
 
-def surface_pressure(frame, ngamma=180, offset=0.5, chi=0.0):
+def surface_pressure(frame, ngamma=180, offset=0.5, chi=None):
     """Fluid pressure at probes `offset` dx outside the ellipse surface along
     the outward normal, at ngamma polar angles gamma in [0, 2 pi) from the
     major axis (pose from :func:`ellipse_pose`), normalised by 0.5 rho0 U0^2."""
@@ -461,8 +565,10 @@ def summary(frame, nbins=None, exclude=None, ngamma=180):
     """JSON-safe dict: the velocity-profile L2 error, the ellipse pose and
     the surface-pressure extremes (value and gamma) of a frame."""
     prof = velocity_profile(frame, nbins=nbins, exclude=exclude)
+    ks = kernel_settings(frame.scene)
     out = dict(step=frame.step, frame=frame.index, profile_l2=prof.l2, nbins=len(prof.y),
-               exclude=prof.excluded)
+               exclude=prof.excluded, kernel=ks.name, h=ks.h, chi=ks.chi,
+               assumed=list(ks.assumed))
     if frame.of_type(frame.scene.get("body_type", 4)).any():
         sp = surface_pressure(frame, ngamma=ngamma)
         out["pose"] = dict(x=sp.pose.x, y=sp.pose.y, theta=sp.pose.theta, n=sp.pose.n)

@@ -74,6 +74,9 @@ def main(argv=None):
                    help="accuracy level: picks res and dtfrac (python3 -m sph_slip levels)")
     r.add_argument("--accuracy", type=float, metavar="ERR",
                    help="target error (e.g. 0.01): the cheapest level measured to reach it")
+    r.add_argument("--wall-limit", type=float, metavar="SECONDS",
+                   help="end the run cleanly after this much wall time (LAMMPS timer "
+                        "timeout, whole seconds); result.json records stop time_limit_wall")
 
     s = sub.add_parser("sweep", help="run or resume a sweep described by a TOML config")
     s.add_argument("config")
@@ -83,6 +86,9 @@ def main(argv=None):
     s.add_argument("--timeout", type=float, metavar="SECONDS",
                    help="stop a case that runs longer and record it failed "
                         "(default: [sweep] timeout or none)")
+    s.add_argument("--wall-limit", type=float, metavar="SECONDS",
+                   help="end each case cleanly after this much wall time and record its "
+                        "result with stop time_limit_wall (default: [sweep] wall_limit or none)")
     s.add_argument("--no-progress", action="store_true")
 
     ls = sub.add_parser("list", help="print the cases of a config (and whether done)")
@@ -129,7 +135,7 @@ def main(argv=None):
 
     a = ap.parse_args(argv)
     if a.cmd == "run":
-        from .runner import check_params, run_case
+        from .runner import check_params, check_wall_limit, run_case
         steady = dict(window=a.steady[0], tol=a.steady[1]) if a.steady else None
         try:
             params = _params(a.param)
@@ -139,23 +145,33 @@ def main(argv=None):
                 params["accuracy"] = a.accuracy
             params = levels.resolve(params)    # once: run_case is told so
             check_params(params)
+            wall_limit = check_wall_limit(a.wall_limit, "--wall-limit")
         except ValueError as e:
             return _error("run", e)
-        res = run_case(params, a.outdir, use_mpi=a.mpi, steady=steady, resolved=True)
+        res = run_case(params, a.outdir, use_mpi=a.mpi, steady=steady, resolved=True,
+                       wall_limit=wall_limit)
         if res.get("classification"):
             print(json.dumps({k: res[k] for k in ("case", "status", "stop", "wall_time")}
                              | {"motion": res["classification"]["motion"]}))
             print(_summary(res))
+        elif "classification_error" in res:     # too short a run (tend or --wall-limit)
+            print(json.dumps({k: res[k] for k in ("case", "status", "stop", "wall_time")}
+                             | {"motion": None}))
+            print(f"ellipse: {res['stop']} at t = {res['time']:.4g}, too short to classify: "
+                  f"{res['classification_error']}")
         return 0
     if a.cmd == "sweep":
         from .sweep import ConfigError, run_sweep
         try:
             rep = run_sweep(a.config, outdir=a.outdir, jobs=a.jobs, chunk=a.chunk,
-                            progress=not a.no_progress, timeout=a.timeout)
+                            progress=not a.no_progress, timeout=a.timeout,
+                            wall_limit=a.wall_limit)
         except ConfigError as e:
             return _error("sweep", e)
+        walled = f"; {len(rep['wall_limited'])} of those run stopped at the wall-time limit" \
+            if rep.get("wall_limited") else ""
         print(f"{rep['outdir']}: {rep['total']} cases, {len(rep['done'])} run, "
-              f"{len(rep['skipped'])} already done, {len(rep['failed'])} failed")
+              f"{len(rep['skipped'])} already done, {len(rep['failed'])} failed{walled}")
         for d, why in rep["failed"]:
             print(f"FAILED {d}: {why}", file=sys.stderr)
         return 1 if rep["failed"] else 0
@@ -180,6 +196,8 @@ def main(argv=None):
         print("# " + " ".join(keys) + " motion period y_eq wall_time health")
         for res in collect(a.outdir):
             p, c = res["params"], res["classification"]
+            if c is None:       # too short to classify (a short tend or the wall-time limit)
+                c = dict(motion=res.get("stop", "-"), period="-", y_eq=math.nan)
             vals = [str(p.get(k, "-")) for k in keys]
             # results written before the health check have no "health" entry
             health = health_summary(res["health"]) if "health" in res else "-"
@@ -191,21 +209,10 @@ def main(argv=None):
         k, inp = a.kind, a.inputs
         if k in ("profile", "pressure", "surface", "phase", "equilibrium") and len(inp) != 1:
             raise SystemExit(f"plot {k} takes one input, got {len(inp)}")
-        if k == "profile":
-            out = plots.profile_figure(inp[0], a.scene, a.out, frame=a.frame, nbins=a.nbins,
-                                       exclude=a.exclude)
-        elif k == "pressure":
-            out = plots.pressure_map_figure(inp[0], a.scene, a.out, frame=a.frame, nx=a.nx,
-                                            ny=a.ny)
-        elif k == "surface":
-            out = plots.surface_pressure_figure(inp[0], a.scene, a.out, frame=a.frame,
-                                                ngamma=a.ngamma)
-        elif k == "trajectory":
-            out = plots.trajectory_figure(inp, a.out, label=a.label)
-        elif k == "phase":
-            out = plots.phase_diagram_figure(inp[0], x=a.x, y=a.y, out=a.out)
-        else:
-            out = plots.equilibrium_figure(inp[0], x=a.x, out=a.out, series=a.series or a.y)
+        try:
+            out = _plot(plots, k, inp, a)
+        except ValueError as e:        # e.g. a scene.json kernel the analysis cannot handle
+            return _error("plot", e)
         print(out)
         return 0
     if a.cmd == "levels":
@@ -217,11 +224,34 @@ def main(argv=None):
         return 0
     if a.cmd == "analyze":
         from . import analysis
-        f = analysis.load(a.dump, a.scene)[a.frame]
-        print(json.dumps(analysis.summary(f, nbins=a.nbins, exclude=a.exclude,
-                                          ngamma=a.ngamma), indent=2))
+        try:
+            f = analysis.load(a.dump, a.scene)[a.frame]
+            out = analysis.summary(f, nbins=a.nbins, exclude=a.exclude, ngamma=a.ngamma)
+        except ValueError as e:
+            return _error("analyze", e)
+        print(json.dumps(out, indent=2))
         return 0
     return 2
+
+
+def _plot(plots, k, inp, a):
+    """The figure of `plot`; returns its path."""
+    if k == "profile":
+        out = plots.profile_figure(inp[0], a.scene, a.out, frame=a.frame, nbins=a.nbins,
+                                   exclude=a.exclude)
+    elif k == "pressure":
+        out = plots.pressure_map_figure(inp[0], a.scene, a.out, frame=a.frame, nx=a.nx,
+                                        ny=a.ny)
+    elif k == "surface":
+        out = plots.surface_pressure_figure(inp[0], a.scene, a.out, frame=a.frame,
+                                            ngamma=a.ngamma)
+    elif k == "trajectory":
+        out = plots.trajectory_figure(inp, a.out, label=a.label)
+    elif k == "phase":
+        out = plots.phase_diagram_figure(inp[0], x=a.x, y=a.y, out=a.out)
+    else:
+        out = plots.equilibrium_figure(inp[0], x=a.x, out=a.out, series=a.series or a.y)
+    return out
 
 
 if __name__ == "__main__":

@@ -73,11 +73,17 @@ def resolve(params):
 
     ``level`` is kept in the result (the deck accepts and checks it); an
     explicit res or dtfrac next to a level or accuracy is an error, since it
-    would silently override the choice."""
+    would silently override the choice. Resolving is idempotent: params
+    that resolve() returned (a level with exactly its own res and dtfrac)
+    come back unchanged, so a second call cannot fail."""
     if "level" not in params and "accuracy" not in params:
         return dict(params)
     if "level" in params and "accuracy" in params:
         raise ValueError("give level or accuracy, not both")
+    own = LEVELS.get(params.get("level"), {}) if isinstance(params.get("level"), str) else {}
+    if own and all(k in params and params[k] == v and type(params[k]) is type(v)
+                   for k, v in own.items()):
+        return dict(params)                      # already resolved
     clash = {"res", "dtfrac"} & set(params)
     if clash:
         raise ValueError(f"{sorted(clash)} given together with "

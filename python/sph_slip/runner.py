@@ -17,6 +17,22 @@ last two windows of length W of traj.dat (see :func:`steady_state`) and stops
 when they agree within ``tol``. result.json records ``stop`` = "steady" or
 "time_limit", the time reached and the criterion.
 
+Wall-time limit: ``wall_limit=S`` (seconds, whole seconds for LAMMPS) sets
+LAMMPS' ``timer timeout`` before the deck is read: the run in progress ends
+cleanly at the next check (every 10 steps), the deck's remaining commands
+still run, and result.json records ``stop`` = "time_limit_wall" with the
+time reached (classified over what was run). A trajectory too short to
+classify (fewer than 3 samples of traj.dat, one every 100 steps: a very short
+tend or an early wall stop) gives ``classification`` None and
+``classification_error`` instead of failing the run.
+
+Scene: after the run the runner adds to the deck's scene.json the settings
+of the pair style the run used, read from the ``pair_style sph/tvf`` command
+LAMMPS echoed to log.lammps after substitution (:func:`pair_settings`):
+``kernel``, ``h`` (cutoff over the kernel's support in h), ``chi``, ``pb``
+(when given) and ``settings_from`` = "log.lammps"; keys the deck already
+wrote are kept (sph_slip.analysis reads them).
+
 Health: result.json's ``health`` lists the findings of the package's health
 check (the WARNING lines of fix sph/tvf and fix rigid/ellipse in log.lammps,
 see :func:`health_findings`); an empty list means the check found nothing.
@@ -131,17 +147,21 @@ def _strip_comments(text):
 # `variable NAME index ...` at the start of a command or of a quoted command
 # (the branches of an if); -var on the command line overrides exactly these
 _INDEX_VAR = re.compile(r"""(?:^|["'])[ \t]*variable\s+(\w+)\s+index\s+("[^"]*"|'[^']*'|\S+)""", re.M)
+# any `variable NAME STYLE` (equal, string, atom, ...): names the deck computes
+_ANY_VAR = re.compile(r"""(?:^|["'])[ \t]*variable\s+(\w+)\s+(\w+)""", re.M)
 _INCLUDE = re.compile(r"^[ \t]*include\s+(\S+)", re.M)
 _REF = re.compile(r"\$\{(\w+)\}|\$(\w)")
 
 
-def deck_variables(deck=DECK, given=None):
+def deck_variables(deck=DECK, given=None, computed=None):
     """(names, complete): the index-style variables (``variable NAME index
     ...``) that a deck and the files it includes define, i.e. the names a
     case may set. ``given`` (e.g. {"common": path}, default the runner's own
     -var values) resolves ``${...}`` in include paths, relative paths are
     taken from the including file's directory. complete is False when an
-    include could not be resolved or read: the names are then a subset."""
+    include could not be resolved or read: the names are then a subset.
+    computed: a dict to fill with the other variables (equal, string, ...
+    style: name -> style), which -var cannot set."""
     given = dict({"common": str(COMMON), "traj": "traj.dat"} if given is None else given)
     names, complete, seen = set(), True, set()
 
@@ -153,6 +173,10 @@ def deck_variables(deck=DECK, given=None):
         seen.add(path)
         text = _strip_comments(path.read_text())
         values = {}
+        if computed is not None:
+            for name, style in _ANY_VAR.findall(text):
+                if style not in ("index", "delete"):
+                    computed.setdefault(name, style)
         for name, value in _INDEX_VAR.findall(text):
             names.add(name)
             values.setdefault(name, value.strip("\"'"))
@@ -188,12 +212,65 @@ def check_params(params, deck=DECK, common=COMMON, known=None):
     if not unknown or not complete:
         return
     import difflib
+    computed = {}
+    deck_variables(deck, {"common": str(common), "traj": "traj.dat"}, computed)
     offer = sorted(names - RESERVED, key=str.lower)
-    hints = [f"{u!r} (did you mean {m[0]!r}?)" if (m := difflib.get_close_matches(u, offer, 1))
-             else repr(u) for u in unknown]
+
+    def hint(u):
+        if u in computed:
+            return f"{u!r} (computed by the deck: variable {u} {computed[u]})"
+        m = difflib.get_close_matches(u, offer, 1)
+        return f"{u!r} (did you mean {m[0]!r}?)" if m else repr(u)
+    hints = [hint(u) for u in unknown]
     raise ValueError(f"unknown deck variable{'s' if len(unknown) > 1 else ''} "
                      f"{', '.join(hints)}: {pathlib.Path(deck).name} and its includes define "
                      f"{', '.join(offer)}")
+
+
+# support radius over h of the kernels of pair sph/tvf (src/SPH_SLIP/sph_kernel.h)
+KERNEL_SUPPORT = {"quintic": 3.0, "wendland/c2": 2.0, "wendland/c4": 2.0}
+
+
+def pair_settings(log_text):
+    """The settings of the last ``pair_style sph/tvf`` command of a LAMMPS
+    log, as LAMMPS ran it (the echo after variable substitution, i.e. the
+    last such line without a $): dict(rc, c, kernel, h, chi, rho0[, pb,
+    delta]) with the pair style's defaults (kernel quintic, chi 0, rho0 1)
+    for keywords not given; None when the log has no such command."""
+    line = None
+    for ln in log_text.splitlines():
+        w = ln.split("#", 1)[0].split()
+        if len(w) >= 2 and w[0] == "pair_style" and w[1] == "sph/tvf" and "$" not in ln:
+            line = w
+    if line is None:
+        return None
+    args = line[2:]
+    out = dict(rc=float(args[0]), kernel="quintic", chi=0.0, rho0=1.0)
+    for k, v in zip(args[1::2], args[2::2]):
+        out[k] = v if k == "kernel" else float(v)
+    if out["kernel"] in KERNEL_SUPPORT:
+        out["h"] = out["rc"] / KERNEL_SUPPORT[out["kernel"]]
+    return out
+
+
+def record_scene_settings(casedir):
+    """Add the pair style's settings (pair_settings of log.lammps: kernel,
+    h, chi, pb) to the case's scene.json, keeping keys the deck wrote
+    itself. Returns the added keys (empty when there is no scene.json or
+    no pair_style sph/tvf in the log)."""
+    casedir = pathlib.Path(casedir)
+    scene_path, log = casedir / "scene.json", casedir / "log.lammps"
+    if not scene_path.is_file() or not log.is_file():
+        return {}
+    ps = pair_settings(log.read_text())
+    if ps is None:
+        return {}
+    scene = json.loads(scene_path.read_text())
+    added = {k: ps[k] for k in ("kernel", "h", "chi", "pb") if k in ps and k not in scene}
+    if added:
+        scene.update(added, settings_from="log.lammps")
+        write_json_atomic(scene_path, scene)
+    return added
 
 
 def window_stats(t, y, theta, omega, omega_scale):
@@ -326,8 +403,23 @@ def _mpi_comm():
     return (comm if comm.Get_size() > 1 else None), comm.Get_rank()
 
 
+WALL_STOP = "time_limit_wall"
+_WALL_MSG = "Wall time limit reached"
+
+
+def check_wall_limit(wall_limit, what="wall_limit"):
+    """A wall-time limit as whole seconds (rounded up; LAMMPS' timer takes
+    whole seconds), or None; ValueError unless a positive number."""
+    if wall_limit is None:
+        return None
+    if isinstance(wall_limit, bool) or not isinstance(wall_limit, (int, float)) \
+            or not math.isfinite(wall_limit) or not wall_limit > 0:
+        raise ValueError(f"{what} must be a positive number of seconds, got {wall_limit!r}")
+    return max(1, math.ceil(wall_limit))
+
+
 def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_kw=None,
-             steady=None, resolved=False):
+             steady=None, resolved=False, wall_limit=None):
     """Run one case in `casedir`; returns the result dict (also in result.json).
 
     use_mpi: run on the mpi4py world communicator (call under mpirun; every
@@ -336,13 +428,17 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
     steady state (module docstring).
     resolved: params already went through levels.resolve (the CLI and the
     sweep resolve level / accuracy themselves, once); otherwise it is done
-    here. Names the deck does not define are refused (check_params)."""
+    here. Names the deck does not define are refused (check_params).
+    wall_limit: seconds of wall time (LAMMPS' timer timeout, counted from
+    the start of LAMMPS): the run ends cleanly and result.json records stop
+    "time_limit_wall" (module docstring)."""
     from lammps import lammps
     from .classify import classify_traj
 
     if not resolved:
         params = levels.resolve(params)    # level / accuracy -> res, dtfrac
     check_params(params, deck, common)
+    wall_limit = check_wall_limit(wall_limit)
     casedir = pathlib.Path(casedir).resolve()
     deck, common = pathlib.Path(deck).resolve(), pathlib.Path(common).resolve()
     comm, rank = _mpi_comm() if use_mpi else (None, 0)
@@ -364,6 +460,8 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
     base = dict(params=dict(params), case=casedir.name, deck=str(deck),
                 code_version=code_version(), host=platform.node(),
                 nprocs=1 if comm is None else comm.Get_size())
+    if wall_limit is not None:
+        base["wall_limit"] = wall_limit
     cwd = os.getcwd()
     t0 = time.time()
     lmp = None
@@ -371,13 +469,16 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         os.chdir(casedir)
         lmp = lammps(cmdargs=args, comm=comm) if comm is not None else lammps(cmdargs=args)
         base["lammps_version"] = lmp.version()
+        if wall_limit is not None:
+            lmp.command(f"timer timeout {wall_limit}")
         # LAMMPS reads the deck line by line while it runs: run a copy, so
         # that editing the deck during a long sweep cannot derail a case
         shutil.copyfile(deck, casedir / "in.deck")
         lmp.file("in.deck")
         stop, details = "time_limit", {}
         if steady:
-            stop, details = _run_to_steady(lmp, casedir, tlimit, steady, comm)
+            stop, details = _run_to_steady(lmp, casedir, tlimit, steady, comm,
+                                           None if wall_limit is None else t0 + wall_limit)
         steps = int(lmp.get_thermo("step"))
         sim_time = float(lmp.get_thermo("time"))
         lmp.close()
@@ -388,9 +489,20 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         if steady:
             result["steady_criterion"] = dict(steady, last_differences=details)
         if rank == 0:
-            result["classification"] = classify_traj(casedir / "traj.dat",
-                                                     **(classify_kw or {})).to_dict()
-            result["health"] = health_findings(casedir / "log.lammps")
+            log = casedir / "log.lammps"
+            # the deck's run (or the last segment) cut short by the timer;
+            # a steady state found on what was run stays "steady"
+            if wall_limit is not None and stop == "time_limit" and log.exists() \
+                    and _WALL_MSG in log.read_text():
+                result["stop"] = WALL_STOP
+            try:
+                result["classification"] = classify_traj(casedir / "traj.dat",
+                                                         **(classify_kw or {})).to_dict()
+            except ValueError as e:   # too short a trajectory (a short tend, a wall stop)
+                result["classification"] = None
+                result["classification_error"] = repr(e)
+            result["health"] = health_findings(log)
+            result["scene_added"] = sorted(record_scene_settings(casedir))
             write_json_atomic(casedir / RESULT, result)
         return result
     except Exception as e:  # noqa: BLE001 - recorded, then re-raised
@@ -407,9 +519,10 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         os.chdir(cwd)
 
 
-def _run_to_steady(lmp, casedir, tlimit, steady, comm):
+def _run_to_steady(lmp, casedir, tlimit, steady, comm, wall_end=None):
     """Run on in segments until steady_state() holds or the time reaches
-    tlimit; returns (stop, last differences). Rank 0 decides, all ranks run."""
+    tlimit (or time.time() reaches wall_end: stop "time_limit_wall");
+    returns (stop, last differences). Rank 0 decides, all ranks run."""
     window, tol = float(steady["window"]), float(steady["tol"])
     check = float(steady.get("check", 0.5 * window))
     dt = float(lmp.extract_global("dt"))
@@ -420,10 +533,13 @@ def _run_to_steady(lmp, casedir, tlimit, steady, comm):
     while True:
         ok, details = steady_state(casedir / "traj.dat", window, tol, omega_scale) \
             if (comm is None or comm.Get_rank() == 0) else (False, {})
+        late = wall_end is not None and time.time() >= wall_end
         if comm is not None:
-            ok = comm.bcast(ok, root=0)
+            ok, late = comm.bcast((ok, late), root=0)
         if ok:
             return "steady", details
+        if late:
+            return WALL_STOP, details
         n = min(nseg, int(round((tlimit - float(lmp.get_thermo("time"))) / dt)))
         if n <= 0:
             return "time_limit", details

@@ -9,6 +9,10 @@ Config (TOML, read with the standard library's tomllib)::
                              # state (runner.steady_state), tend stays the limit
     timeout = 3600           # optional: stop a case after this many seconds and
                              # record it failed (the command line's --timeout wins)
+    wall_limit = 1800        # optional: end each case cleanly after this much wall
+                             # time (LAMMPS timer timeout, whole seconds); its
+                             # result.json has stop = "time_limit_wall" and counts
+                             # as done (the command line's --wall-limit wins)
 
     [defaults]               # shared by every block (scalars or lists)
     res = 5
@@ -57,7 +61,7 @@ class ConfigError(ValueError):
 
 
 # the keys of [sweep] and of its steady table
-SWEEP_KEYS = ("outdir", "jobs", "steady", "timeout")
+SWEEP_KEYS = ("outdir", "jobs", "steady", "timeout", "wall_limit")
 STEADY_KEYS = ("window", "tol", "check")
 
 
@@ -126,7 +130,7 @@ def _number(v):
 
 
 def settings(config):
-    """The checked [sweep] table: dict(outdir, jobs, steady, timeout) with
+    """The checked [sweep] table: dict(outdir, jobs, steady, timeout, wall_limit) with
     None for what it does not give. Unknown keys are errors (ValueError)."""
     sw = config.get("sweep", {})
     if not isinstance(sw, dict):
@@ -136,7 +140,8 @@ def settings(config):
         raise ValueError(f"unknown [sweep] key{'s' if len(unknown) > 1 else ''} "
                          f"{', '.join(map(repr, unknown))}: known are {', '.join(SWEEP_KEYS)}")
     out = dict(outdir=sw.get("outdir"), jobs=sw.get("jobs"), steady=sw.get("steady"),
-               timeout=sw.get("timeout"))
+               timeout=sw.get("timeout"), wall_limit=sw.get("wall_limit"))
+    runner.check_wall_limit(out["wall_limit"], "[sweep] wall_limit")
     if out["outdir"] is not None and not isinstance(out["outdir"], str):
         raise ValueError(f"[sweep] outdir must be a string, got {out['outdir']!r}")
     if out["jobs"] is not None and not (isinstance(out["jobs"], int) and not
@@ -191,9 +196,9 @@ def select_chunk(cases, chunk):
     return cases[i::n]
 
 
-def plan(config_path, outdir=None, jobs=None, chunk=None, timeout=None):
+def plan(config_path, outdir=None, jobs=None, chunk=None, timeout=None, wall_limit=None):
     """Everything a sweep (or `list`) needs, checked before anything runs:
-    dict(outdir, cases (of the chunk), jobs, steady, timeout). Every case of
+    dict(outdir, cases (of the chunk), jobs, steady, timeout, wall_limit). Every case of
     the config, not only the chunk's, is checked against the deck's
     variables (runner.check_params). Raises ConfigError."""
     config_path = pathlib.Path(config_path)
@@ -211,17 +216,29 @@ def plan(config_path, outdir=None, jobs=None, chunk=None, timeout=None):
         raise ConfigError(f"--jobs must be at least 1, got {jobs}")
     if timeout is not None and not timeout > 0:
         raise ConfigError(f"--timeout must be a positive number of seconds, got {timeout:g}")
+    try:
+        runner.check_wall_limit(wall_limit, "--wall-limit")
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
     out = pathlib.Path(outdir) if outdir else config_path.resolve().parent / (sw["outdir"] or "runs")
+    timeout = timeout if timeout is not None else sw["timeout"]
+    wall_limit = runner.check_wall_limit(wall_limit if wall_limit is not None
+                                         else sw["wall_limit"])
+    if timeout is not None and wall_limit is not None and not timeout > wall_limit:
+        raise ConfigError(f"the timeout ({timeout:g} s, a hard stop recorded failed) must exceed "
+                          f"the wall-time limit ({wall_limit} s, a clean stop): raise it or drop it")
     return dict(outdir=out.resolve(), cases=cases, jobs=int(jobs or sw["jobs"] or 1),
-                steady=sw["steady"], timeout=timeout if timeout is not None else sw["timeout"])
+                steady=sw["steady"], timeout=timeout, wall_limit=wall_limit)
 
 
-def _child(params, casedir, steady, conn):
-    """One case in a fresh (spawned) process; reports (status, detail) on conn."""
+def _child(params, casedir, steady, conn, wall_limit=None):
+    """One case in a fresh (spawned) process; reports (status, detail) on conn:
+    ("done", stop) or ("failed", error)."""
     runner.scrub_mpi_env()
     try:
-        res = runner.run_case(params, casedir, steady=steady, resolved=True)
-        conn.send(("done", res.get("wall_time")))
+        res = runner.run_case(params, casedir, steady=steady, resolved=True,
+                              wall_limit=wall_limit)
+        conn.send(("done", res.get("stop")))
     except Exception as e:  # noqa: BLE001 - recorded by run_case, reported here
         conn.send(("failed", repr(e)[:4000]))
     conn.close()
@@ -246,7 +263,8 @@ def _stop(proc):
 
 
 def _finished(proc, conn, casedir, params, started):
-    """(status, wall) of a case whose process has ended."""
+    """(status, stop) of a case whose process has ended (stop: result.json's,
+    None when the process did not report it)."""
     proc.join()
     msg = None
     try:
@@ -267,8 +285,11 @@ def _finished(proc, conn, casedir, params, started):
     return f"failed: {error}", None
 
 
-def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, timeout=None):
-    """Run (or resume) the sweep; returns dict with lists done, skipped, failed.
+def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, timeout=None,
+              wall_limit=None):
+    """Run (or resume) the sweep; returns dict with lists done, skipped,
+    failed and wall_limited (the done cases that the wall-time limit ended:
+    result.json with stop "time_limit_wall"; they count as done).
 
     Each case runs in its own spawned process (fresh interpreter, no
     inherited MPI state), at most `jobs` at a time. A case that fails (an
@@ -277,15 +298,16 @@ def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, ti
     recorded with its error in failed.json and in `failed`; the other cases
     run on, and the next sweep retries it. Raises ConfigError (before
     running anything) for a config or option that cannot be run."""
-    p = plan(config_path, outdir=outdir, jobs=jobs, chunk=chunk, timeout=timeout)
-    out, cases, jobs, steady, timeout = (p[k] for k in ("outdir", "cases", "jobs", "steady",
-                                                         "timeout"))
+    p = plan(config_path, outdir=outdir, jobs=jobs, chunk=chunk, timeout=timeout,
+             wall_limit=wall_limit)
+    out, cases, jobs, steady, timeout, wall_limit = (
+        p[k] for k in ("outdir", "cases", "jobs", "steady", "timeout", "wall_limit"))
     todo, skipped = [], []
     for c in cases:
         d = out / runner.case_id(c)
         (skipped if runner.is_done(d) else todo).append((c, str(d)))
     report = dict(outdir=str(out), total=len(cases), skipped=[d for _, d in skipped], done=[],
-                  failed=[])
+                  failed=[], wall_limited=[])
     if not todo:
         return report
     out.mkdir(parents=True, exist_ok=True)
@@ -300,7 +322,7 @@ def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, ti
             while pending and len(running) < jobs:
                 params, d = pending.pop(0)
                 rd, wr = ctx.Pipe(duplex=False)
-                proc = ctx.Process(target=_child, args=(params, d, steady, wr))
+                proc = ctx.Process(target=_child, args=(params, d, steady, wr, wall_limit))
                 proc.start()
                 wr.close()
                 running[proc.sentinel] = (proc, rd, params, d, time.time())
@@ -313,7 +335,9 @@ def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, ti
             for key in list(running):
                 proc, rd, params, d, t0 = running[key]
                 if key in ready:
-                    status, _ = _finished(proc, rd, d, params, t0)
+                    status, stop = _finished(proc, rd, d, params, t0)
+                    if stop == runner.WALL_STOP:
+                        report["wall_limited"].append(d)
                 elif timeout is not None and now - t0 >= timeout:
                     _stop(proc)
                     rd.close()
