@@ -5,6 +5,7 @@
     /usr/bin/python3 bench/cfl_scan.py [--lmp LMP] [--only CASE ...]
                                        [--C 0.25 0.5 ...] [--extend 2.0 2.8 ...]
                                        [--no-verify] [--force] [--reanalyse]
+                                       [--fixed-in-time]
     (all of it, serially on one core: about 25 minutes on a quiet core)
 
 The acoustic limit of the automatic time step is dt_acoustic = C h / c
@@ -75,6 +76,10 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 OUT = HERE / "results" / "cfl"
+# --fixed-in-time: the transport shift and the density reset fixed in time
+# at their values of C = 0.25 (METHOD.md's run there, bit for bit)
+FIXED = " transport/step 0.25 reset/acoustic 2.5"
+FIXED_OPTS = ""
 ELLIPSE = ROOT / "examples" / "ellipse" / "in.ellipse"
 ELLIPSE_COMMON = ROOT / "examples" / "common" / "ellipse_channel.lmp"
 TG = ROOT / "examples" / "taylor_green" / "in.taylor_green"
@@ -310,7 +315,7 @@ def analyse(case, out, rc, wd):
 def case_vars(case, C):
     """The deck variables of one run; reset_per_time keeps the density
     summation interval fixed in time (every 10 steps at C = 0.25)."""
-    v = dict(case["vars"], fluid_opts=f"density staged dt/acoustic {C:g}")
+    v = dict(case["vars"], fluid_opts=f"density staged dt/acoustic {C:g}" + FIXED_OPTS)
     if case.get("reset_per_time"):
         v["reset"] = max(1, round(2.5 / C))
     return v
@@ -521,8 +526,15 @@ def main():
     ap.add_argument("--tol-theta", type=float, default=0.2, help="|d theta| deg (default 0.2)")
     ap.add_argument("--tol-amp", type=float, default=0.01,
                     help="Taylor-Green: relative amplitude difference at t = 3 (default 0.01)")
-    ap.add_argument("--csv", default=str(OUT / "cfl_scan.csv"))
+    ap.add_argument("--csv", default=None, help="table (default: cfl_scan.csv in the results folder)")
+    ap.add_argument("--fixed-in-time", action="store_true",
+                    help="add 'transport/step 0.25 reset/acoustic 2.5' to every run; results in "
+                         "bench/results/cfl_fixed/")
     args = ap.parse_args()
+    global OUT, FIXED_OPTS
+    if args.fixed_in_time:
+        OUT, FIXED_OPTS = HERE / "results" / "cfl_fixed", FIXED
+    args.csv = args.csv or str(OUT / "cfl_scan.csv")
     OUT.mkdir(parents=True, exist_ok=True)
     global DECKS_MD5
     DECKS_MD5 = snapshot_decks() if args.snapshot else "live"

@@ -256,8 +256,9 @@ def pair_settings(log_text):
 def record_scene_settings(casedir):
     """Add the pair style's settings (pair_settings of log.lammps: kernel,
     h, chi, pb) to the case's scene.json, keeping keys the deck wrote
-    itself. Returns the added keys (empty when there is no scene.json or
-    no pair_style sph/tvf in the log)."""
+    itself (and refusing them if they contradict the log). Returns the added
+    keys (empty when there is no scene.json or no pair_style sph/tvf in the
+    log)."""
     casedir = pathlib.Path(casedir)
     scene_path, log = casedir / "scene.json", casedir / "log.lammps"
     if not scene_path.is_file() or not log.is_file():
@@ -266,6 +267,14 @@ def record_scene_settings(casedir):
     if ps is None:
         return {}
     scene = json.loads(scene_path.read_text())
+    # what the deck wrote must be what the pair style ran with
+    for k in ("kernel", "h", "chi"):
+        if k in ps and k in scene:
+            same = (scene[k] == ps[k] if k == "kernel" else
+                    math.isclose(float(scene[k]), float(ps[k]), rel_tol=1e-9, abs_tol=1e-12))
+            if not same:
+                raise ValueError(f"{scene_path}: {k} = {scene[k]!r}, but the pair style ran with "
+                                 f"{ps[k]!r} (log.lammps)")
     added = {k: ps[k] for k in ("kernel", "h", "chi", "pb") if k in ps and k not in scene}
     if added:
         scene.update(added, settings_from="log.lammps")

@@ -42,7 +42,7 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rho_s(-1.0), bodyforce(1), cm_given(-1.0), eps(1e-4), drep(-1.0),
     umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), wallsph_on(1),
     wallsph_active(0), dtv(0.0), dtf(0.0),
-    body_set(0), restored(0), fresh(1), torque_correction(1), tcorr(0.0), perimeter(0.0), pair(nullptr), body(nullptr), hub(nullptr),
+    body_set(0), nbody(0), start_checked(0), restored(0), fresh(1), torque_correction(1), tcorr(0.0), perimeter(0.0), pair(nullptr), body(nullptr), hub(nullptr),
     slipfix(nullptr)
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
@@ -94,6 +94,11 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     iarg += 2;
   }
 
+  cmd_state[0] = xc[0];
+  cmd_state[1] = xc[1];
+  cmd_state[2] = theta;
+  cmd_state[3] = a;
+  cmd_state[4] = b;
   fsum[0] = fsum[1] = tsum = fwall[0] = fwall[1] = twall = 0.0;
   acc[0] = acc[1] = alpha = 0.0;
   gap[0] = gap[1] = gapmin = INFINITY;
@@ -245,7 +250,24 @@ void FixRigidEllipse::set_body_coords()
     if (!(mask[i] & groupbit)) continue;
     double u[3];
     domain->unmap(x[i], image[i], u);
-    const double dx = u[0] - xc[0], dy = u[1] - xc[1];
+    // a body created across a periodic boundary: take each atom's image
+    // nearest to the centre and set its image flags to match, so that the
+    // unwrapped positions of place_particles() form one rigid body
+    double dr[2] = {u[0] - xc[0], u[1] - xc[1]};
+    imageint shift[2] = {0, 0};
+    for (int k = 0; k < 2; k++)
+      if (domain->periodicity[k]) {
+        shift[k] = static_cast<imageint>(std::round(dr[k] / domain->prd[k]));
+        dr[k] -= domain->prd[k] * shift[k];
+      }
+    if (shift[0] || shift[1]) {
+      const imageint ix = (image[i] & IMGMASK) - IMGMAX - shift[0];
+      const imageint iy = (image[i] >> IMGBITS & IMGMASK) - IMGMAX - shift[1];
+      const imageint iz = (image[i] >> IMG2BITS) - IMGMAX;
+      image[i] = ((iz + IMGMAX) & IMGMASK) << IMG2BITS | ((iy + IMGMAX) & IMGMASK) << IMGBITS |
+          ((ix + IMGMAX) & IMGMASK);
+    }
+    const double dx = dr[0], dy = dr[1];
     const double px = c * dx + s * dy, py = -s * dx + c * dy;
     if ((px / a) * (px / a) + (py / b) * (py / b) > 1.0 + 1e-9) outside++;
     double gx, gy;
@@ -272,6 +294,7 @@ void FixRigidEllipse::set_body_coords()
   if (anyout)
     error->all(FLERR, "Fix rigid/ellipse {}: {} particles lie outside the declared ellipse a={} b={}", id,
                anyout, a, b);
+  nbody = total;
   body_set = 1;
 }
 
@@ -331,6 +354,32 @@ double FixRigidEllipse::curvature(int i) const
 
 void FixRigidEllipse::setup(int vflag)
 {
+  // the mass, inertia and body frame belong to the atoms the body was set
+  // up with (nbody 0: restarted, the count is taken here once)
+  bigint count = 0, total;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) count++;
+  MPI_Allreduce(&count, &total, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (nbody == 0) nbody = total;
+  if (total != nbody)
+    error->all(FLERR,
+               "Fix rigid/ellipse {}: the body had {} atoms and has {} now: atoms of group {} were "
+               "deleted or added between runs; define the body anew",
+               id, nbody, total, group->names[igroup]);
+  // fluid inside the declared ellipse from the start: the ellipse is larger
+  // than the particle band cut for it (or the fluid was not cut out); later
+  // runs leave it to the health check (fluid that crossed during a run)
+  if (!start_checked && !restored) {
+    double deepest;
+    const bigint inside = fluid_inside(deepest);
+    if (inside > 0)
+      error->all(FLERR,
+                 "Fix rigid/ellipse {}: {} fluid atom(s) lie inside the declared ellipse a={} b={} "
+                 "(the deepest {:.4g}): delete the fluid inside it, or declare the ellipse of the "
+                 "particle band",
+                 id, inside, a, b, deepest);
+  }
+  start_checked = 1;
   // gap check at the start, then forces and particle velocities
   wall_repulsion();
   for (int w = 0; w < (int) walls.size() && w < 2; w++) {
@@ -617,16 +666,34 @@ int FixRigidEllipse::maxsize_restart()
 void FixRigidEllipse::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    double list[9] = {xc[0], xc[1], theta, vc[0], vc[1], omega, acc[0], acc[1], alpha};
-    int size = 9 * sizeof(double);
+    // layout 2: a NaN tag first (layout 1 began with the finite centre),
+    // then the semi-axes, so that a command with other axes is refused
+    double list[12] = {NAN, 2.0, a, b, xc[0], xc[1], theta, vc[0], vc[1], omega, acc[0], acc[1]};
+    const double last = alpha;
+    int size = 13 * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 9, fp);
+    fwrite(list, sizeof(double), 12, fp);
+    fwrite(&last, sizeof(double), 1, fp);
   }
 }
 
 void FixRigidEllipse::restart(char *buf)
 {
   auto list = (double *) buf;
+  if (std::isnan(list[0])) {
+    if (list[2] != a || list[3] != b)
+      error->all(FLERR,
+                 "Fix rigid/ellipse {}: the restart's body has semi-axes {} {}, the command {} {}: "
+                 "its atoms were placed for the restart's",
+                 id, list[2], list[3], a, b);
+    list += 4;
+  }
+  if (comm->me == 0 && (list[0] != cmd_state[0] || list[1] != cmd_state[1] || list[2] != cmd_state[2]))
+    error->warning(FLERR,
+                   "Fix rigid/ellipse {}: continuing the restart's body at ({:.8g}, {:.8g}), "
+                   "theta {:.8g} deg; the command's xc yc theta ({:.8g}, {:.8g}, {:.8g}) are not used",
+                   id, list[0], list[1], list[2] * 180.0 / M_PI, cmd_state[0], cmd_state[1],
+                   cmd_state[2] * 180.0 / M_PI);
   xc[0] = list[0];
   xc[1] = list[1];
   theta = list[2];

@@ -123,6 +123,8 @@ FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
   }
   if (surface_id && moving)
     error->all(FLERR, "Fix sph/slip: velocity is for plane walls; a surface fix moves its own particles");
+  if (moving && domain->dimension == 2 && vwall[2] != 0.0)
+    error->all(FLERR, "Fix sph/slip: wall velocity z component {} must be 0 in 2d", vwall[2]);
   if (moving) {
     const double vn = vwall[0] * normal[0] + vwall[1] * normal[1] + vwall[2] * normal[2];
     if (fabs(vn) > 1e-12 * (fabs(vwall[0]) + fabs(vwall[1]) + fabs(vwall[2])))
@@ -167,6 +169,27 @@ void FixSPHSlip::init()
     error->all(FLERR, "Fix sph/slip {}: group {} also has atoms of the fluid integrator fix sph/tvf {}",
                id, group->names[igroup], hub->id);
 
+  // one boundary condition per atom: two fixes would overwrite each other's
+  // artificial velocity and density
+  for (int i = 0; i < modify->nfix; i++) {
+    Fix *f = modify->fix[i];
+    if (f == this || strcmp(f->style, "sph/slip") != 0) continue;
+    int both = 0;
+    for (int k = 0; k < atom->nlocal; k++)
+      if ((mask[k] & groupbit) && (mask[k] & f->groupbit)) both = 1;
+    MPI_Allreduce(&both, &any, 1, MPI_INT, MPI_MAX, world);
+    if (any)
+      error->all(FLERR, "Fix sph/slip {}: atoms of group {} are also in fix sph/slip {} (group {})",
+                 id, group->names[igroup], f->id, group->names[f->igroup]);
+  }
+  // the guard raises d_E to g h; beyond the kernel's reach no fluid
+  // neighbour is that far and every particle would be guarded
+  if (guard * pair->kernel.h > pair->kernel.cut)
+    error->all(FLERR,
+               "Fix sph/slip {}: guard {} puts d_E at {:.4g}, beyond the kernel support {:.4g} "
+               "(guard <= {:.4g})",
+               id, guard, guard * pair->kernel.h, pair->kernel.cut, pair->kernel.cut / pair->kernel.h);
+
   surface = this;
   if (surface_id) {
     int ifix = modify->find_fix(surface_id);
@@ -197,6 +220,21 @@ void FixSPHSlip::init_list(int /*id*/, NeighList *ptr)
 void FixSPHSlip::setup(int /*vflag*/)
 {
   check_geometry();
+  // a wall at rest (or moving with keyword velocity) whose atoms were given
+  // another velocity: the continuity term would use the atoms' velocity,
+  // the slip condition the wall's
+  if (surface != this) return;
+  double **v = atom->v, dvmax = 0.0, all;
+  int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit)
+      for (int k = 0; k < 3; k++) dvmax = MAX(dvmax, fabs(v[i][k] - vwall[k]));
+  MPI_Allreduce(&dvmax, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (all > 0.0)
+    error->all(FLERR,
+               "Fix sph/slip {}: group {} atoms move {:.4g} off the wall's velocity ({} {} {}): "
+               "set their velocity to the wall's (keyword velocity moves a plane wall)",
+               id, group->names[igroup], all, vwall[0], vwall[1], vwall[2]);
 }
 
 /* ----------------------------------------------------------------------
@@ -303,7 +341,9 @@ void FixSPHSlip::update_boundary()
   const SPHKernel::Kernel &kernel = pair->kernel;
   const SPHSlip::EOS &eos = pair->eos;
   const double cutsq = kernel.cut * kernel.cut;
-  const double dEmin = guard * kernel.h;
+  // guard 0 (off) still keeps d_E positive: E on the solid side would
+  // divide by zero (1e-6 h: the run then fails as without a guard, finitely)
+  const double dEmin = guard > 0.0 ? guard * kernel.h : 1e-6 * kernel.h;
   const double *g = hub->gravity;
   const int freeslip = std::isinf(slip);
   double nactive = 0.0, nguard = 0.0, dEseen = INFINITY, depthmax = 0.0;

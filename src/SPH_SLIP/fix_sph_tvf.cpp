@@ -11,6 +11,7 @@
 #include "error.h"
 #include "fix_sph_slip.h"
 #include "force.h"
+#include "group.h"
 #include "memory.h"
 #include "modify.h"
 #include "pair_sph_tvf.h"
@@ -34,12 +35,14 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
                         [dt/auto fraction] [check N limit warn|error | check no]
                         [density kicked|staged] [dt/acoustic C]
+                        [transport/step dt|C]
 ------------------------------------------------------------------------- */
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), staged(1), pair(nullptr),
-    kick(nullptr), dtv(0.0), dtf(0.0), dt_factor(0.0), dt_acoustic(0.25), restored(0),
-    keep_boundary_rho(0), fresh(1), vaux_valid(0),
+    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), reset_acoustic(0.0),
+    staged(1), pair(nullptr),
+    kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), transport_step(0.0), dt_factor(0.0),
+    dt_acoustic(0.25), restored(0), keep_boundary_rho(0), fresh(1), vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
@@ -59,6 +62,14 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       reset_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
       if (reset_every < 0)
         error->all(FLERR, "Fix sph/tvf: reset interval {} must be >= 0 (0 = never)", arg[iarg + 1]);
+      reset_acoustic = 0.0;
+      iarg += 2;
+    } else if (strcmp(key, "reset/acoustic") == 0) {
+      need(1);
+      reset_acoustic = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
+      if (!(reset_acoustic > 0.0))
+        error->all(FLERR, "Fix sph/tvf: reset/acoustic interval {} must be > 0 (in units of h/c)",
+                   arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(key, "bodyforce") == 0) {
       need(3);
@@ -82,6 +93,16 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       if (!(dt_acoustic > 0.0))
         error->all(FLERR, "Fix sph/tvf: dt/acoustic coefficient {} must be finite and > 0",
                    arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(key, "transport/step") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "dt") == 0) transport_step = 0.0;
+      else {
+        transport_step = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
+        if (!(transport_step > 0.0))
+          error->all(FLERR, "Fix sph/tvf: transport/step {} must be dt or a coefficient > 0",
+                     arg[iarg + 1]);
+      }
       iarg += 2;
     } else if (strcmp(key, "check") == 0) {
       need(1);
@@ -153,6 +174,15 @@ void FixSPHTVF::init()
   if (!pair) error->all(FLERR, "Fix sph/tvf requires pair_style sph/tvf");
   pair->staged = staged;
   if (atom->rmass_flag) error->all(FLERR, "Fix sph/tvf requires per-type masses");
+  if (group->count(igroup) == 0)
+    error->all(FLERR, "Fix sph/tvf {}: group {} has no atoms: nothing to integrate", id,
+               group->names[igroup]);
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Fix sph/tvf {} does not support run_style {}: use run_style verlet", id,
+               update->integrate_style);
+  if (!(update->dt > 0.0) && dt_factor <= 0.0)
+    error->all(FLERR, "Fix sph/tvf {}: timestep {} must be > 0 (or let dt/auto choose it)", id,
+               update->dt);
 
   boundaries.clear();
   for (int i = 0; i < modify->nfix; i++)
@@ -172,8 +202,10 @@ void FixSPHTVF::init()
                        dt, dt_factor, dt_limits[0], dt_limits[1], dt_limits[2]);
     }
   }
-  dtv = update->dt;
-  dtf = 0.5 * update->dt;
+  reset_dt();
+  if (comm->me == 0 && (reset_acoustic > 0.0 || transport_step > 0.0))
+    utils::logmesg(lmp, "fix sph/tvf: density summation every {} steps, transport shift over {:.6g}\n",
+                   reset_every, 2.0 * dtb);
 }
 
 /* ----------------------------------------------------------------------
@@ -195,6 +227,17 @@ void FixSPHTVF::reset_dt()
 {
   dtv = update->dt;
   dtf = 0.5 * update->dt;
+  // the shift v~ - v is dt/2 times the background acceleration (METHOD.md),
+  // so the particle regularisation per unit time scales with the step;
+  // transport/step fixes it at a step of its own (doc/integration.rst)
+  // (LAMMPS' timestep command calls this before init() has found the pair)
+  dtb = transport_step > 0.0 && pair ? 0.5 * transport_step * pair->kernel.h / pair->eos.c : dtf;
+  // likewise the summation reset every N steps is a reset rate that scales
+  // with 1/dt; reset/acoustic fixes its interval in time
+  if (reset_acoustic > 0.0 && pair) {
+    const double steps = reset_acoustic * pair->kernel.h / pair->eos.c / update->dt;
+    reset_every = steps < 1.5 ? 1 : static_cast<int>(std::lround(MIN(steps, 1.0e9)));
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -277,9 +320,9 @@ void FixSPHTVF::initial_integrate(int /*vflag*/)
     v[i][1] += dtf * (k[1] + gy);
     v[i][2] += dtf * (k[2] + gz);
     if (transport) {
-      vaux[i][0] = v[i][0] + dtf * k[4];
-      vaux[i][1] = v[i][1] + dtf * k[5];
-      vaux[i][2] = v[i][2] + dtf * k[6];
+      vaux[i][0] = v[i][0] + dtb * k[4];
+      vaux[i][1] = v[i][1] + dtb * k[5];
+      vaux[i][2] = v[i][2] + dtb * k[6];
     } else {
       vaux[i][0] = v[i][0];
       vaux[i][1] = v[i][1];

@@ -61,6 +61,7 @@ class FixSPHTVF : public Fix {
   int transport;     // 1: transport-velocity formulation, 0: advect with v
   double gravity[3];    // body force per unit mass on the fluid
   int reset_every;   // density summation every N steps (0: never)
+  double reset_acoustic;  // > 0: reset_every follows from an interval of that many h/c
   int staged;        // density stepped with v^{n+1/2} before the force (1)
                      // or half-kicked with the last drho/dt (0, default)
   PairSPHTVF *pair;
@@ -87,6 +88,8 @@ class FixSPHTVF : public Fix {
  protected:
   double **kick;     // per atom: f/m (3), drho/dt, background acceleration (3)
   double dtv, dtf;
+  double dtb;        // half of the step the background pressure acts over
+  double transport_step;  // > 0: that step is transport_step * h / c (0: the time step)
   double dt_factor;  // > 0: automatic time step at this fraction of the limit
   double dt_acoustic;  // acoustic limit dt_acoustic * h / c
   double dt_limits[3];

@@ -43,3 +43,15 @@ def lammps_module():
     lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     yield lmp
     lmp.close()
+
+
+def expect_error(lmp, setup, bad, expect):
+    """Run the setup commands, then the lines of bad: the last one must stop
+    with a LAMMPS error whose message contains expect (the Python module keeps
+    its first 100 characters)."""
+    lmp.commands_list(setup)
+    lines = bad.split("\n")
+    lmp.commands_list(lines[:-1])
+    with pytest.raises(Exception) as err:
+        lmp.command(lines[-1])
+    assert expect in str(err.value), str(err.value)

@@ -122,3 +122,36 @@ def test_sound_wave_time_step_convergence_is_second_order_with_staged_density(tm
         err[frac] = np.linalg.norm(s[:, 3:5] - ref[:, 3:5]) / np.linalg.norm(ref[:, 3:5])
     assert err[1.0] / err[0.5] > 3.6, err
     assert err[1.0] < 1e-3, err
+
+
+def _tg_amplitude(tmp_path, name, C, opts):
+    """Taylor-Green Re 1000, 40 x 40, METHOD.md's pb = rho0 c^2, no density
+    diffusion (the map's scene), at dt/acoustic C: fitted amplitude over the
+    exact one at t = 3, and the largest density deviation after t = 0.5."""
+    wd = tmp_path / name
+    wd.mkdir()
+    run_lmp(EXAMPLES / "taylor_green" / "in.taylor_green", wd,
+            {"n": 40, "Re": 1000, "tend": 3.0, "delta": 0.0, "pb": 100.0, "out": "tg.dat",
+             "fluid_opts": f"dt/acoustic {C} {opts}"})
+    d = np.loadtxt(wd / "tg.dat")
+    assert np.all(np.isfinite(d))
+    return d[-1, 4] / d[-1, 2], d[d[:, 0] > 0.5, 3].max(), (wd / "log.lammps").read_text()
+
+
+def test_taylor_green_is_step_independent_with_the_shift_and_reset_fixed_in_time(tmp_path):
+    """METHOD.md's shift v~ - v = dt/2 a_b and the reset every 10 steps both
+    scale with the step, so the answer does too: at C = 0.8 the amplitude at
+    t = 3 is 17% above C = 0.25's (measured 0.959 against 0.818,
+    doc/integration.rst). With the shift over a fixed 0.25 h/c (transport/step)
+    and the reset every 2.5 h/c (reset/acoustic), the C = 0.25 run is METHOD's
+    own and C = 0.8 takes 3.2 times fewer steps for the same answer: measured
+    0.811 against 0.818 (0.9%), the density deviation 2.4% against 2.5%. The
+    bound 2% is twice the measured difference, 8 times below METHOD's."""
+    fixed = "transport/step 0.25 reset/acoustic 2.5"
+    a25, r25, _ = _tg_amplitude(tmp_path, "fixed25", 0.25, fixed)
+    a80, r80, log = _tg_amplitude(tmp_path, "fixed80", 0.8, fixed)
+    m80, _, _ = _tg_amplitude(tmp_path, "method80", 0.8, "")
+    assert "density summation every 3 steps, transport shift over 0.000625" in log
+    assert abs(a80 / a25 - 1) < 0.02, (a25, a80)
+    assert m80 / a25 - 1 > 0.10, (a25, m80)            # what the keywords remove
+    assert r80 < 1.25 * r25, (r25, r80)

@@ -2,6 +2,8 @@
 names the style and the argument (real LAMMPS through the Python module)."""
 import pytest
 
+from conftest import expect_error
+
 SETUP = [
     "units lj", "dimension 2", "atom_style sph", "boundary p f p", "comm_modify vel yes",
     "lattice sq 400 origin 0.5 0.5 0.0",
@@ -43,6 +45,9 @@ CASES = [
     ("fix w wall sph/slip cylinder 0.45 0 0.1", "cylinder 0.45 0 0.1 must lie inside the box"),
     ("fix t2 fluid sph/tvf density bogus", "density bogus must be kicked or staged"),
     ("fix t2 fluid sph/tvf dt/acoustic 0", "dt/acoustic coefficient 0 must be finite and > 0"),
+    ("fix t2 fluid sph/tvf transport/step 0", "transport/step 0 must be dt or a coefficient > 0"),
+    ("fix t2 fluid sph/tvf transport/step step", "Expected floating point parameter instead of 'step'"),
+    ("fix t2 fluid sph/tvf reset/acoustic -2.5", "reset/acoustic interval -2.5 must be > 0"),
     # numbers that overflow to inf (strtod) pass a '> 0' check: refused at parse time
     ("fix t2 fluid sph/tvf dt/acoustic 1e400", "Fix sph/tvf: 1e400 is not a finite number"),
     ("fix t2 fluid sph/tvf dt/auto 1e400", "Fix sph/tvf: 1e400 is not a finite number"),
@@ -69,13 +74,7 @@ CASES = [
 
 @pytest.mark.parametrize("bad,expect", CASES)
 def test_error_message(lammps_module, bad, expect):
-    lmp = lammps_module
-    lmp.commands_list(SETUP)
-    lines = bad.split("\n")
-    lmp.commands_list(lines[:-1])
-    with pytest.raises(Exception) as err:
-        lmp.command(lines[-1])
-    assert expect in str(err.value), str(err.value)
+    expect_error(lammps_module, SETUP, bad, expect)
 
 
 def test_create_ellipse_band_geometry(lammps_module):

@@ -283,17 +283,23 @@ def test_restart_with_slip_walls(tmp_path):
     assert np.abs(full[:, 3:] - cont[:, 3:]).max() <= 1e-13 * np.abs(full[:, 3:]).max()
 
 
-def test_instability_is_reported_not_a_crash(tmp_path):
-    """Without the guard (guard 0) a strong body force toward the wall
-    (g = 25) drives d_E to zero and the run blows up within t < 1; fix sph/tvf
-    stops it with a clear message at the first non-finite velocity, before a
-    NaN position reaches LAMMPS' binning (which corrupted the heap before)."""
+def test_guard_off_divides_by_nothing_and_the_health_check_stops_it(tmp_path):
+    """guard 0 (off) with a strong body force toward the wall (g = 25): before
+    17 Dec 2026 d_E reached 0 and the division by it gave NaN at t < 1 (fix
+    sph/tvf then stopped at the first non-finite velocity). d_E is now kept at
+    1e-6 h even without a guard, so the run stays finite; what is wrong with it
+    (a hydrostatic compression g d / c^2 = 0.25 at c = 10, measured 28.7%
+    density deviation at step 100, 237% by t = 1, guard 0.5 alike) is what the
+    health check reports: with 'check 100 0.03 error' the run stops there with
+    an ERROR naming the deviation, and no NaN reaches LAMMPS."""
     import subprocess
     from conftest import LMP
     deck = tmp_path / "in.crowd"
     deck.write_text(CROWD_DECK)
     cmd = [LMP, "-in", str(deck), "-log", "none", "-var", "N", "20", "-var", "fby", "-25",
-           "-var", "guard", "0", "-var", "tend", "1.0", "-var", "common", str(COMMON)]
+           "-var", "guard", "0", "-var", "tend", "1.0", "-var", "common", str(COMMON),
+           "-var", "fluid_opts", "check 100 0.03 error"]
     res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert res.returncode != 0
-    assert "Fix sph/tvf: atom" in res.stdout and "non-finite velocity or density" in res.stdout
+    assert "ERROR" in res.stdout and "step 100: the fluid density deviates" in res.stdout
+    assert "non-finite" not in res.stdout and "nan" not in res.stdout.lower().split("error")[0]

@@ -169,14 +169,16 @@ def test_time_step_six_times_the_acoustic_limit_is_reported(tmp_path):
     assert res["t_last"] < 0.075                 # within 20 steps of dt = 3.75e-3
 
 
-def test_guard_off_on_a_crowded_wall_stops_with_the_unstable_message(tmp_path):
-    """The crowded wall (g = 25 toward the lower wall) with guard 0: fix sph/tvf
-    stops at the first non-finite velocity with its message; the judge reports
-    it as NaN with the atom and step."""
+def test_guard_off_on_a_crowded_wall_is_finite_and_judged_unstable(tmp_path):
+    """The crowded wall (g = 25 toward the lower wall) with guard 0: d_E is
+    kept at 1e-6 h (before 17 Dec 2026 it reached 0 and the run ended in NaN),
+    so the run reaches its end time finitely; the judge still reports it
+    unstable, by the density (hydrostatic compression 0.25 at c = 10), not NaN."""
     res = BENCH.run_case(_scene("chan_crowd"), "guard0", tmp_path)
     out = (tmp_path / "chan_crowd" / "guard0" / "stdout.txt").read_text()
-    assert "non-finite velocity or density" in out and "the run is unstable" in out
-    assert res["primary"][0] == "NaN" and "step" in res["primary"][2]
+    assert "non-finite velocity or density" not in out and "stability: reached t = 1" in out
+    assert res["status"] == "unstable" and res["primary"][0] != "NaN"
+    assert "density" in {f[0] for f in res["failures"]}
 
 
 def _warning_steps(out, what):

@@ -196,13 +196,16 @@ def test_run_records_kernel_h_chi_in_scene(tmp_path):
                 "-p", "tend=0.1", "-o", tmp_path / "c")
     assert r.returncode == 0, r.stderr[-2000:]
     scene = json.loads((tmp_path / "c" / "scene.json").read_text())
-    assert scene["kernel"] == "wendland/c2" and scene["settings_from"] == "log.lammps"
+    # the flagship deck writes kernel, h and chi itself; the runner checks
+    # them against the pair_style line of log.lammps and adds only pb
+    assert scene["kernel"] == "wendland/c2"
     assert scene["dx"] == pytest.approx(scene["b"] / levels.LEVELS["coarse"]["res"])
     assert scene["h"] == pytest.approx(scene["rc"] / 2, rel=1e-12)
     assert scene["chi"] == pytest.approx(0.01 * scene["c"] ** 2, rel=1e-9)
     res = json.loads((tmp_path / "c" / "result.json").read_text())
-    assert res["params"]["level"] == "coarse" and sorted(res["scene_added"]) == ["chi", "h",
-                                                                                "kernel"]
+    assert res["params"]["level"] == "coarse" and "kernel" not in res["scene_added"]
+    ps = runner.pair_settings((tmp_path / "c" / "log.lammps").read_text())
+    assert ps["kernel"] == scene["kernel"] and ps["h"] == pytest.approx(scene["h"], rel=1e-12)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         ks = analysis.kernel_settings(scene)
@@ -317,3 +320,21 @@ def test_run_too_short_to_classify_is_recorded_not_a_traceback(tmp_path):
     res = json.loads((tmp_path / "c" / "result.json").read_text())
     assert res["status"] == "done" and res["stop"] == "time_limit"
     assert res["classification"] is None and "3 samples" in res["classification_error"]
+
+
+def test_scene_settings_that_contradict_the_log_are_refused(tmp_path):
+    """A scene.json whose kernel or h differs from the pair_style line LAMMPS
+    ran (log.lammps) is refused with both values named; one that agrees gets
+    only the missing keys."""
+    log = tmp_path / "log.lammps"
+    log.write_text("pair_style      sph/tvf 0.15 c 100 rho0 1.0 chi 0 kernel wendland/c2\n")
+    ps = runner.pair_settings(log.read_text())
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"rc": 0.15, "kernel": "quintic", "h": 0.05}))
+    with pytest.raises(ValueError, match="kernel = 'quintic', but the pair style ran with 'wendland/c2'"):
+        runner.record_scene_settings(tmp_path)
+    scene.write_text(json.dumps({"rc": 0.15, "kernel": "wendland/c2", "h": ps["h"] * (1 + 1e-6)}))
+    with pytest.raises(ValueError, match="h = "):
+        runner.record_scene_settings(tmp_path)
+    scene.write_text(json.dumps({"rc": 0.15, "kernel": "wendland/c2", "h": ps["h"]}))
+    assert sorted(runner.record_scene_settings(tmp_path)) == ["chi"]

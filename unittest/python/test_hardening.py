@@ -1,0 +1,172 @@
+"""Issue 13 (hardening): input that was accepted silently although it is
+nonsense now stops with an ERROR that names the style, the fix and the value;
+a legitimate input that was refused (a body across a periodic boundary) runs.
+Real LAMMPS through the Python module."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import expect_error
+from test_slip_errors import SETUP
+
+WALL = "fix w wall sph/slip plane 0 -0.5 0 0 1 0"
+# a body band cut out of the fluid: an ellipse 0.15 x 0.1 at (0.25, 0.2),
+# band 3 layers of dx = 0.025 (create_ellipse_band), fluid deleted around it
+BODY = ["region rb block 0.05 0.45 0.05 0.35 INF INF units box", "delete_atoms region rb",
+        "create_ellipse_band 2 0.15 0.1 0.25 0.2 0 0.025 0.075", "group t2 type 2",
+        "group inreg region rb", "group band intersect t2 inreg", "set group band sph/rho 1.0"]
+BODY_FIX = ["fix b band rigid/ellipse 0.15 0.1 0.25 0.2 0", "fix s band sph/slip surface b"]
+
+CASES = [
+    ("timestep -0.001\nrun 0", "Fix sph/tvf tvf: timestep -0.001 must be > 0"),
+    ("run_style respa 2 2\nrun 0", "Fix sph/tvf tvf does not support run_style respa"),
+    ("unfix tvf\ngroup none empty\nfix t2 none sph/tvf\nrun 0",
+     "Fix sph/tvf t2: group none has no atoms"),
+    (WALL + " velocity 1 0 1", "wall velocity z component 1 must be 0 in 2d"),
+    # h = 0.05, support 0.15: d_E cannot be raised beyond the kernel's reach
+    (WALL + " guard 10\nrun 0", "guard 10 puts d_E at 0.5, beyond the kernel support 0.15 (guard <= 3)"),
+    (WALL + "\nfix w2 wall sph/slip plane 0 -0.5 0 0 1 0\nrun 0",
+     "Fix sph/slip w: atoms of group wall are also in fix sph/slip w2"),
+    # velocity set is in lattice units (dx = 0.05): 0.1 -> 0.005
+    ("velocity wall set 0.1 0 0\n" + WALL + "\nrun 0",
+     "group wall atoms move 0.005 off the wall's velocity (0 0 0)"),
+    # the ellipse of a band laid into the fluid, the fluid not cut out
+    ("\n".join(BODY[:1] + BODY[2:] + BODY_FIX) + "\nrun 0",
+     "Fix rigid/ellipse b: 8 fluid atom(s) lie inside the declared ellipse a=0.15 b=0.1"),
+]
+
+
+@pytest.mark.parametrize("bad,expect", CASES)
+def test_error_message(lammps_module, bad, expect):
+    expect_error(lammps_module, SETUP, bad, expect)
+
+
+def test_body_atoms_deleted_between_runs(lammps_module):
+    """The body's mass, inertia and frame belong to the atoms it was set up
+    with: half of them deleted between runs stops the next run, naming both
+    counts (taken from LAMMPS' group count)."""
+    lmp = lammps_module
+    lmp.commands_list(SETUP + BODY + BODY_FIX + [
+        "run 0", "variable n equal count(band)", "print \"before $(v_n)\"",
+        "region top block INF INF 0.2 INF INF INF units box", "group topb region top",
+        "group gone intersect band topb"])
+    before = lmp.extract_variable("n")
+    lmp.command("delete_atoms group gone")
+    after = lmp.extract_variable("n")
+    assert 0 < after < before
+    with pytest.raises(Exception) as err:
+        lmp.command("run 0")
+    assert f"Fix rigid/ellipse b: the body had {before:.0f} atoms and has {after:.0f} now" in str(err.value)
+
+
+def test_a_wall_moving_with_keyword_velocity_is_accepted(lammps_module):
+    """The check of wall velocities leaves a wall that moves by its keyword
+    alone: fix sph/slip gives its atoms the wall's velocity."""
+    lmp = lammps_module
+    lmp.commands_list(SETUP + [WALL + " velocity 0.3 0 0", "run 0"])
+    v = np.array(lmp.gather_atoms("v", 1, 3)[:]).reshape(-1, 3)
+    t = np.array(lmp.gather_atoms("type", 0, 1)[:])
+    assert np.all(v[t == 2] == [0.3, 0.0, 0.0])
+
+
+# a ring of lattice particles (dx = 0.025) cut from the fluid around (xc, 0.2),
+# radius 0.1, core 0.025 deleted; the circle is given twice, at x = xc and xc + 0.5
+# (the box is 0.5 wide and periodic in x), so a ring at xc = 0 lies across the boundary
+def _ring_deck(xc):
+    cyl = lambda name, x, r, side="": f"region {name} cylinder z {x} 0.2 {r} INF INF {side}units box"
+    return [
+        "units lj", "dimension 2", "atom_style sph", "boundary p f p", "comm_modify vel yes",
+        "lattice sq 1600 origin 0.5 0.5 0.0",
+        "region box block 0 0.5 -0.65 0.65 -0.0125 0.0125 units box", "create_box 2 box",
+        "create_atoms 1 box",
+        cyl("co1", xc, 0.1), cyl("co2", xc + 0.5, 0.1),
+        cyl("ci1", xc, 0.025, "side out "), cyl("ci2", xc + 0.5, 0.025, "side out "),
+        cyl("cc1", xc, 0.025), cyl("cc2", xc + 0.5, 0.025),
+        "region b1 intersect 2 co1 ci1", "region b2 intersect 2 co2 ci2",
+        "region band union 2 b1 b2", "region core union 2 cc1 cc2",
+        "region rw block INF INF INF -0.5 INF INF units box",
+        "delete_atoms region core", "set region band type 2", "set region rw type 2",
+        "group body region band", "group wall region rw", "group fluid subtract all body wall",
+        "mass * 0.000625", "set group all sph/rho 1.0",
+        "pair_style sph/tvf 0.075 c 10", "pair_coeff * * 1.0", "neighbor 0.0075 bin",
+        "fix tvf fluid sph/tvf dt/auto 1.0",
+        f"fix b body rigid/ellipse 0.1 0.1 {xc} 0.2 0 vx 0.5 umax 1",
+        "fix s body sph/slip surface b", "fix w wall sph/slip plane 0 -0.5 0 0 1 0",
+        "fix 2d all enforce2d",
+    ]
+
+
+def _ring_state(lmp, xc):
+    n = lmp.get_natoms()
+    x = np.array(lmp.gather_atoms("x", 1, 3)[:]).reshape(n, 3)
+    img = np.array(lmp.gather_atoms("image", 0, 1)[:])
+    t = np.array(lmp.gather_atoms("type", 0, 1)[:])
+    ids = np.array(lmp.gather_atoms("id", 0, 1)[:])
+    body = (t == 2) & (x[:, 1] > -0.4)
+    xu = x[body, 0] + 0.5 * ((img[body] & 1023) - 512)
+    order = np.argsort(ids[body])
+    return np.c_[xu, x[body, 1]][order], lmp.extract_fix("b", 0, 1, 0)
+
+
+def test_body_across_the_periodic_boundary(lammps_module):
+    """A body cut from the lattice across the periodic boundary (before: "particles
+    lie outside the declared ellipse") is taken with each atom's nearest image;
+    over 100 steps it moves as one rigid body (every atom's distance to the
+    centre kept to 1e-12) and exactly as the same body away from the boundary
+    (centre displacement equal to 1e-12: the scene is periodic in x)."""
+    lmp = lammps_module
+    lmp.commands_list(_ring_deck(0.0) + ["run 0"])
+    p0, X0 = _ring_state(lmp, 0.0)
+    r0 = np.hypot(p0[:, 0] - X0, p0[:, 1] - 0.2)
+    assert np.all(r0 < 0.1) and p0[:, 0].min() < 0.0 < p0[:, 0].max()   # whole, across x = 0
+    lmp.command("run 100")
+    p1, X1 = _ring_state(lmp, 0.0)
+    Y1 = lmp.extract_fix("b", 0, 1, 1)
+    assert np.abs(np.hypot(p1[:, 0] - X1, p1[:, 1] - Y1) - r0).max() < 1e-12
+
+    from lammps import lammps
+    ref = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        ref.commands_list(_ring_deck(0.25) + ["run 0", "run 100"])   # the same two setups
+        Xr, Yr = ref.extract_fix("b", 0, 1, 0), ref.extract_fix("b", 0, 1, 1)
+    finally:
+        ref.close()
+    assert X1 - 0.0 > 1e-4                         # it moved (vx 0.5)
+    assert abs((X1 - 0.0) - (Xr - 0.25)) < 1e-12 and abs(Y1 - Yr) < 1e-12
+
+
+def test_restart_with_other_axes_refused_other_centre_named(tmp_path):
+    """read_restart, then fix rigid/ellipse with other semi-axes: refused (the
+    atoms were placed for the restart's); with another centre and angle: the
+    restart's body continues and a warning says the command's are not used."""
+    from lammps import lammps
+    rst = tmp_path / "body.rst"
+    deck = _ring_deck(0.25)
+    lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    lmp.commands_list(deck + ["run 20", f"write_restart {rst}"])
+    X = lmp.extract_fix("b", 0, 1, 0)
+    lmp.close()
+    after = [c for c in deck[deck.index("pair_coeff * * 1.0"):]]
+
+    def reread(body_line, log):
+        l = lammps(cmdargs=["-log", str(log), "-screen", "none", "-nocite"])
+        cmds = [f"read_restart {rst}"] + [body_line if c.startswith("fix b ") else c for c in after]
+        return l, cmds
+
+    l, cmds = reread("fix b body rigid/ellipse 0.12 0.1 0.25 0.2 0 vx 0.5 umax 1", tmp_path / "a.log")
+    try:
+        with pytest.raises(Exception) as err:
+            l.commands_list(cmds)
+        assert "the restart's body has semi-axes 0.1 0.1, the command 0.12 0.1" in str(err.value)
+    finally:
+        l.close()
+    l, cmds = reread("fix b body rigid/ellipse 0.1 0.1 0.3 0.1 45 vx 0.5 umax 1", tmp_path / "b.log")
+    try:
+        l.commands_list(cmds + ["run 0"])
+        assert abs(l.extract_fix("b", 0, 1, 0) - X) < 1e-14
+        assert abs(l.extract_fix("b", 0, 1, 1) - 0.2) < 1e-4
+    finally:
+        l.close()
+    text = (tmp_path / "b.log").read_text()
+    assert "continuing the restart's body at" in text and "(0.3, 0.1, 45) are not used" in text
