@@ -362,6 +362,7 @@ _HEALTH = [
     ("wall", re.compile(r"step (\d+): (\d+) fluid atom\(s\) beyond the plane of wall")),
     ("overlap", re.compile(r"step (\d+): the ellipse overlaps a wall by ([0-9.eE+-]+)")),
     ("inside", re.compile(r"step (\d+): (\d+) fluid atom\(s\) more than half a spacing inside")),
+    ("boundary density", re.compile(r"step (\d+): (\d+) boundary density value\(s\) of fix sph/slip")),
 ]
 
 
@@ -370,7 +371,9 @@ def parse_health(text):
     a list of dict(kind, step, value, line) in order. kind: 'density' (value:
     the deviation in percent), 'wall' (fluid atoms beyond a wall plane),
     'overlap' (depth of the ellipse in a wall), 'inside' (fluid atoms inside
-    the ellipse). A finding is repeated only when it has doubled."""
+    the ellipse), 'boundary density' (boundary densities raised to the
+    floor of fix sph/slip since the last check). A finding is repeated only
+    when it has doubled."""
     out = []
     for line in text.splitlines():
         if not re.match(r"(WARNING|ERROR): Fix (sph/tvf|rigid/ellipse) ", line):

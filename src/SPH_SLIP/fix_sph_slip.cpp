@@ -25,6 +25,8 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
+constexpr double FixSPHSlip::RHO_FLOOR;    // C++11: odr-used by fmt
+
 /* ----------------------------------------------------------------------
    fix ID group sph/slip plane px py pz nx ny nz [slip L|inf]
                         [velocity vx vy vz] [guard g]
@@ -34,9 +36,9 @@ using namespace FixConst;
 ------------------------------------------------------------------------- */
 
 FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), slip(0.0), guard(0.5), traction(0), moving(0), cylinder(0), radius(0.0),
-    surface_id(nullptr), surface(nullptr),
-    hub(nullptr), pair(nullptr), list(nullptr), warned(0)
+    Fix(lmp, narg, arg), warned_bounded(0.0), slip(0.0), guard(0.5), traction(0), moving(0),
+    cylinder(0), radius(0.0), surface_id(nullptr), surface(nullptr),
+    hub(nullptr), pair(nullptr), list(nullptr), warned(0), nbounded(0)
 {
   slipsum[0] = slipsum[1] = 0.0;
   if (!atom->rho_flag) error->all(FLERR, "Fix sph/slip requires atom_style sph");
@@ -444,7 +446,16 @@ void FixSPHSlip::update_boundary()
     }
     double p = sp;
     for (int k = 0; k < 3; k++) p += (g[k] - ag[k]) * sr[k];
-    rho[i] = eos.density(p * inv);
+    // a strong pull (g - a_i away from the fluid, or fluid in tension) can
+    // extrapolate a density <= 0, which no particle volume can have: bounded
+    // (never in a healthy run, where boundary densities stay within a few %)
+    // and reported by the health check
+    const double r = eos.density(p * inv), rmin = RHO_FLOOR * eos.rho0;
+    if (r >= rmin) rho[i] = r;
+    else {
+      rho[i] = rmin;
+      nbounded++;
+    }
   }
   slipsum[0] = sus;
   slipsum[1] = sws;
@@ -469,6 +480,14 @@ double FixSPHSlip::slip_weight(double depth, double kappa) const
 {
   const double shrink = 1.0 - depth * kappa;
   return pair->kernel.W(depth) / (shrink > 0.1 ? shrink : 0.1);
+}
+
+bigint FixSPHSlip::take_bounded()
+{
+  bigint all;
+  MPI_Allreduce(&nbounded, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  nbounded = 0;
+  return all;
 }
 
 double FixSPHSlip::mean_slip_velocity()

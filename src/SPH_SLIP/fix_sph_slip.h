@@ -60,6 +60,12 @@ class FixSPHSlip : public Fix, public SPHSurface {
   double mean_slip_velocity();
   double slip_weight(double depth, double kappa) const;
 
+  // boundary densities raised to the floor since the last call (all ranks),
+  // and the floor in units of rho0 (health check of fix sph/tvf)
+  bigint take_bounded();
+  static constexpr double RHO_FLOOR = 0.5;
+  double warned_bounded;    // the count last reported (FixSPHTVF::check_due)
+
   double slip;       // slip length L_s (INFINITY = free slip)
   double guard;      // lower bound of d_E in units of the kernel's h (0 = off)
   int traction;      // Navier condition on the traction (1) or on du_t/dn (0, METHOD)
@@ -77,6 +83,7 @@ class FixSPHSlip : public Fix, public SPHSurface {
   double stats[4];    // active, guarded, min d_E, max depth (global, last step)
   double slipsum[2];  // sum of w (u_slip . t) and of w, local, last step
   int warned;
+  bigint nbounded;    // boundary densities raised to RHO_FLOOR rho0, local
 
   void check_geometry();
 };

@@ -540,6 +540,16 @@ void FixSPHTVF::end_of_step()
         "deepest {:.3g} ({:.2g} h) inside: fluid is crossing the wall (lower the time step, raise "
         "the sound speed, keep the d_E guard on; see doc/stability)",
         id, update->ntimestep, ncross, wall, deepest, deepest / h));
+  for (auto b : boundaries) {
+    const bigint nb = b->take_bounded();
+    if (check_due((double) nb, b->warned_bounded))
+      msgs.push_back(fmt::format(
+          "Fix sph/tvf {}: step {}: {} boundary density value(s) of fix sph/slip {} raised to "
+          "{:.3g} rho0 since the last check: the extrapolated pressure pulls below "
+          "-{:.3g} rho0 c^2 (body force or body acceleration away from the fluid; see "
+          "doc/fix_sph_slip)",
+          id, update->ntimestep, nb, b->id, FixSPHSlip::RHO_FLOOR, 1.0 - FixSPHSlip::RHO_FLOOR));
+  }
   check_report(msgs);
 }
 

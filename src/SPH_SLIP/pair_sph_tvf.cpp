@@ -276,7 +276,9 @@ template <int DIM> void PairSPHTVF::gather(int nall)
     const int fluid = (mask[i] & fluidbit) ? 1 : 0;
     a[L::RHO] = rho[i];
     a[L::P] = eos.pressure(rho[i]);
-    a[L::VOL] = fluid ? mass[type[i]] / rho[i] : -mass[type[i]] / rho[i];
+    // the sign is the role (from the group, never from the density)
+    const double vol = mass[type[i]] / fabs(rho[i]);
+    a[L::VOL] = fluid ? vol : -vol;
     for (int k = 0; k < DIM; k++) {
       a[L::X + k] = x[i][k];
       a[L::VCONT + k] = v[i][k];
@@ -609,7 +611,8 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_continuity()
     double *a = adata + (bigint) i * SIZE;
     for (int k = 0; k < DIM; k++) a[X + k] = x[i][k], a[V + k] = v[i][k];
     a[RHO] = rho[i];
-    a[VOL] = (mask[i] & fluidbit) ? mass[type[i]] / rho[i] : -mass[type[i]] / rho[i];
+    const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group), as in gather()
+    a[VOL] = (mask[i] & fluidbit) ? vol : -vol;
     rhosum[i] = 0.0;
   }
 

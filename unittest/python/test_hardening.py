@@ -170,3 +170,33 @@ def test_restart_with_other_axes_refused_other_centre_named(tmp_path):
         l.close()
     text = (tmp_path / "b.log").read_text()
     assert "continuing the restart's body at" in text and "(0.3, 0.1, 45) are not used" in text
+
+
+def test_boundary_density_is_bounded_and_reported(tmp_path):
+    """A body force of 2000 away from the lower wall (c = 10, h = 0.05): the
+    extrapolation p_i = [sum p_f W + g . sum rho_f (x_i - x_f) W] / sum W
+    gives densities of -0.03 rho0 and -1.0 rho0 in the first two layers
+    (measured with the bound switched off; before 17 Dec 2026 such an atom's
+    volume changed sign and it counted as fluid). Now every boundary density is >= 0.5 rho0, the
+    bounded ones are reported by the health check, and no wall atom's role
+    changes: the wall atoms still get no continuity rate (drho = 0)."""
+    from lammps import lammps
+    log = tmp_path / "log.lammps"
+    lmp = lammps(cmdargs=["-log", str(log), "-screen", "none", "-nocite"])
+    try:
+        setup = [c if not c.startswith("fix tvf") else
+                 "fix tvf fluid sph/tvf bodyforce 0 2000 0 check 1 0.03 warn density kicked"
+                 for c in SETUP]
+        lmp.commands_list(setup + [WALL, "run 1"])
+        rho = np.array(lmp.gather_atoms("rho", 1, 1)[:])
+        drho = np.array(lmp.gather_atoms("drho", 1, 1)[:])
+        t = np.array(lmp.gather_atoms("type", 0, 1)[:])
+    finally:
+        lmp.close()
+    wall = t == 2
+    assert rho[wall].min() == pytest.approx(0.5, rel=1e-15)
+    assert np.all(drho[wall] == 0.0)
+    text = log.read_text()
+    assert "boundary density value(s) of fix sph/slip w raised to 0.5 rho0" in text
+    from sph_slip.runner import parse_health
+    assert [f["kind"] for f in parse_health(text)].count("boundary density") == 1
