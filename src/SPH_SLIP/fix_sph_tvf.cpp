@@ -172,6 +172,10 @@ void FixSPHTVF::init()
   fresh = 1;
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix sph/tvf requires pair_style sph/tvf");
+  // the fix integrates with the pair's forces, density rates and background
+  // force of this step: a skipped pair computation would reuse stale ones
+  if (!pair->compute_flag)
+    error->all(FLERR, "Fix sph/tvf {}: pair_modify compute no leaves it without forces", id);
   pair->staged = staged;
   if (atom->rmass_flag) error->all(FLERR, "Fix sph/tvf requires per-type masses");
   if (group->count(igroup) == 0)

@@ -34,29 +34,33 @@ def _traj(path):
     return np.loadtxt(path, comments="#")
 
 
-def test_trajectory_serial_equals_two_ranks(tmp_path):
+def test_trajectory_serial_equals_two_and_four_ranks(tmp_path):
     """The flagship deck (beta 1.4, b/dx 5) with the ellipse crossing the
-    periodic boundary, which is also the boundary between the two ranks'
+    periodic boundary, which is also the boundary between the ranks'
     sub-domains: the trajectory (X, Y, theta, U, V, Omega every 100 steps)
-    agrees on 1 and 2 ranks to 1e-8 relative over 2000 steps, and X is
-    continuous (unwrapped) through the crossing."""
+    agrees on 1, 2 and 4 ranks (4 x 1 sub-domains 1.25 wide, so the body
+    spans three of them) to 1e-8 relative over 2000 steps, and X is
+    continuous (unwrapped) through the crossing. Only the order of the
+    floating-point sums differs between rank counts."""
     vars_ = {"common": COMMON, "X0": 6.14, "Y0": 0.1, "theta0": 20.0, "tend": 0.625,
              "traj": "traj.dat"}  # dt = 3.125e-4: 2000 steps
     runs = []
-    for np_ in (1, 2):
+    for np_ in (1, 2, 4):
         wd = tmp_path / f"np{np_}"
         wd.mkdir()
-        run_lmp(FLAGSHIP, wd, vars_, np=np_)
+        out = run_lmp(FLAGSHIP, wd, vars_, np=np_)
+        assert f"{np_} by 1 by 1 MPI processor grid" in out
         runs.append(_traj(wd / "traj.dat"))
-    a, b = runs
-    assert a.shape == b.shape and a.shape[0] >= 20
+    a = runs[0]
+    assert all(b.shape == a.shape for b in runs) and a.shape[0] >= 20
     d = 0.7
     X = a[:, 1] * d
     assert X[0] + 0.5 < 5.0 < X[-1] + 0.5  # the leading tip crossed x = Lx = 5
     assert np.all(np.diff(X) >= 0) and np.abs(np.diff(X)).max() < 0.1  # continuous
-    for col in range(1, 7):
-        scale = np.abs(a[:, col]).max()
-        assert np.abs(a[:, col] - b[:, col]).max() <= 1e-8 * max(scale, 1e-12), col
+    for b in runs[1:]:
+        for col in range(1, 7):
+            scale = np.abs(a[:, col]).max()
+            assert np.abs(a[:, col] - b[:, col]).max() <= 1e-8 * max(scale, 1e-12), col
 
 
 def test_restart_continues_body_state(tmp_path):

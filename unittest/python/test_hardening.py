@@ -23,6 +23,7 @@ CASES = [
     ("run_style respa 2 2\nrun 0", "Fix sph/tvf tvf does not support run_style respa"),
     ("unfix tvf\ngroup none empty\nfix t2 none sph/tvf\nrun 0",
      "Fix sph/tvf t2: group none has no atoms"),
+    ("pair_modify compute no\nrun 0", "Fix sph/tvf tvf: pair_modify compute no leaves it without forces"),
     (WALL + " velocity 1 0 1", "wall velocity z component 1 must be 0 in 2d"),
     # h = 0.05, support 0.15: d_E cannot be raised beyond the kernel's reach
     (WALL + " guard 10\nrun 0", "guard 10 puts d_E at 0.5, beyond the kernel support 0.15 (guard <= 3)"),
