@@ -76,10 +76,12 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
 OUT = HERE / "results" / "cfl"
-# --fixed-in-time: the transport shift and the density reset fixed in time
-# at their values of C = 0.25 (METHOD.md's run there, bit for bit)
-FIXED = " transport/step 0.25 reset/acoustic 2.5"
-FIXED_OPTS = ""
+# every run states how the transport shift and the density reset follow the
+# step: METHOD.md's (dt/reference none, the scan of results/cfl) or, with
+# --fixed-in-time, as for a step of at most 0.25 h/c (the default of fix
+# sph/tvf since 17 Dec 2026; results/cfl_fixed)
+FIXED = " dt/reference 0.25"
+FIXED_OPTS = " dt/reference none"
 ELLIPSE = ROOT / "examples" / "ellipse" / "in.ellipse"
 ELLIPSE_COMMON = ROOT / "examples" / "common" / "ellipse_channel.lmp"
 TG = ROOT / "examples" / "taylor_green" / "in.taylor_green"
@@ -528,7 +530,8 @@ def main():
                     help="Taylor-Green: relative amplitude difference at t = 3 (default 0.01)")
     ap.add_argument("--csv", default=None, help="table (default: cfl_scan.csv in the results folder)")
     ap.add_argument("--fixed-in-time", action="store_true",
-                    help="add 'transport/step 0.25 reset/acoustic 2.5' to every run; results in "
+                    help="runs with 'dt/reference 0.25' (the default) instead of 'dt/reference "
+                         "none' (METHOD.md's step-tied shift and reset); results in "
                          "bench/results/cfl_fixed/")
     args = ap.parse_args()
     global OUT, FIXED_OPTS

@@ -35,13 +35,13 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
                         [dt/auto fraction] [check N limit warn|error | check no]
                         [density kicked|staged] [dt/acoustic C]
-                        [transport/step dt|C]
+                        [dt/reference C|none]
 ------------------------------------------------------------------------- */
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_every(10), reset_acoustic(0.0),
+    Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
     staged(1), pair(nullptr),
-    kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), transport_step(0.0), dt_factor(0.0),
+    kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dt_reference(0.25), dt_factor(0.0),
     dt_acoustic(0.25), restored(0), keep_boundary_rho(0), fresh(1), vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
@@ -59,17 +59,19 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     };
     if (strcmp(key, "reset") == 0) {
       need(1);
-      reset_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
-      if (reset_every < 0)
+      reset_steps = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (reset_steps < 0)
         error->all(FLERR, "Fix sph/tvf: reset interval {} must be >= 0 (0 = never)", arg[iarg + 1]);
-      reset_acoustic = 0.0;
       iarg += 2;
-    } else if (strcmp(key, "reset/acoustic") == 0) {
+    } else if (strcmp(key, "dt/reference") == 0) {
       need(1);
-      reset_acoustic = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
-      if (!(reset_acoustic > 0.0))
-        error->all(FLERR, "Fix sph/tvf: reset/acoustic interval {} must be > 0 (in units of h/c)",
-                   arg[iarg + 1]);
+      if (strcmp(arg[iarg + 1], "none") == 0) dt_reference = 0.0;
+      else {
+        dt_reference = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
+        if (!(dt_reference > 0.0))
+          error->all(FLERR, "Fix sph/tvf: dt/reference {} must be none or a coefficient > 0",
+                     arg[iarg + 1]);
+      }
       iarg += 2;
     } else if (strcmp(key, "bodyforce") == 0) {
       need(3);
@@ -93,16 +95,6 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       if (!(dt_acoustic > 0.0))
         error->all(FLERR, "Fix sph/tvf: dt/acoustic coefficient {} must be finite and > 0",
                    arg[iarg + 1]);
-      iarg += 2;
-    } else if (strcmp(key, "transport/step") == 0) {
-      need(1);
-      if (strcmp(arg[iarg + 1], "dt") == 0) transport_step = 0.0;
-      else {
-        transport_step = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
-        if (!(transport_step > 0.0))
-          error->all(FLERR, "Fix sph/tvf: transport/step {} must be dt or a coefficient > 0",
-                     arg[iarg + 1]);
-      }
       iarg += 2;
     } else if (strcmp(key, "check") == 0) {
       need(1);
@@ -207,9 +199,11 @@ void FixSPHTVF::init()
     }
   }
   reset_dt();
-  if (comm->me == 0 && (reset_acoustic > 0.0 || transport_step > 0.0))
-    utils::logmesg(lmp, "fix sph/tvf: density summation every {} steps, transport shift over {:.6g}\n",
-                   reset_every, 2.0 * dtb);
+  if (comm->me == 0 && dtb != dtf)
+    utils::logmesg(lmp,
+                   "fix sph/tvf: timestep {:.6g} > dt/reference {:.6g}: transport shift over "
+                   "{:.6g}, density summation every {} steps\n",
+                   dtv, 2.0 * dtb, 2.0 * dtb, reset_every);
 }
 
 /* ----------------------------------------------------------------------
@@ -231,16 +225,21 @@ void FixSPHTVF::reset_dt()
 {
   dtv = update->dt;
   dtf = 0.5 * update->dt;
-  // the shift v~ - v is dt/2 times the background acceleration (METHOD.md),
-  // so the particle regularisation per unit time scales with the step;
-  // transport/step fixes it at a step of its own (doc/integration.rst)
+  // METHOD.md's shift v~ - v = dt/2 a_b and its reset every N steps both
+  // scale with the step, not with time: above the reference step
+  // dt_ref = C_ref h/c (METHOD's acoustic limit by default) they are those of
+  // a step dt_ref, so that a larger step gives the same regularisation per
+  // unit time (doc/integration.rst); at or below it, METHOD's exactly
   // (LAMMPS' timestep command calls this before init() has found the pair)
-  dtb = transport_step > 0.0 && pair ? 0.5 * transport_step * pair->kernel.h / pair->eos.c : dtf;
-  // likewise the summation reset every N steps is a reset rate that scales
-  // with 1/dt; reset/acoustic fixes its interval in time
-  if (reset_acoustic > 0.0 && pair) {
-    const double steps = reset_acoustic * pair->kernel.h / pair->eos.c / update->dt;
-    reset_every = steps < 1.5 ? 1 : static_cast<int>(std::lround(MIN(steps, 1.0e9)));
+  dtb = dtf;
+  reset_every = reset_steps;
+  if (dt_reference > 0.0 && pair) {
+    const double dtref = dt_reference * pair->kernel.h / pair->eos.c;
+    if (dtv > dtref * (1.0 + 1e-12)) {
+      dtb = 0.5 * dtref;
+      const double steps = reset_steps * dtref / dtv;
+      if (reset_steps > 0) reset_every = steps < 1.5 ? 1 : static_cast<int>(std::lround(steps));
+    }
   }
 }
 

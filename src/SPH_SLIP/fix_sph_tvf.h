@@ -60,8 +60,8 @@ class FixSPHTVF : public Fix {
   double **vaux;     // transport velocity v~ (fluid) / artificial velocity (boundary)
   int transport;     // 1: transport-velocity formulation, 0: advect with v
   double gravity[3];    // body force per unit mass on the fluid
-  int reset_every;   // density summation every N steps (0: never)
-  double reset_acoustic;  // > 0: reset_every follows from an interval of that many h/c
+  int reset_steps;   // density summation every N steps (keyword reset; 0: never)
+  int reset_every;   // the interval in steps in force (see dt/reference)
   int staged;        // density stepped with v^{n+1/2} before the force (1)
                      // or half-kicked with the last drho/dt (0, default)
   PairSPHTVF *pair;
@@ -89,7 +89,7 @@ class FixSPHTVF : public Fix {
   double **kick;     // per atom: f/m (3), drho/dt, background acceleration (3)
   double dtv, dtf;
   double dtb;        // half of the step the background pressure acts over
-  double transport_step;  // > 0: that step is transport_step * h / c (0: the time step)
+  double dt_reference;    // C_ref: shift and reset as for a step <= C_ref h/c (0: none)
   double dt_factor;  // > 0: automatic time step at this fraction of the limit
   double dt_acoustic;  // acoustic limit dt_acoustic * h / c
   double dt_limits[3];

@@ -138,20 +138,24 @@ def _tg_amplitude(tmp_path, name, C, opts):
     return d[-1, 4] / d[-1, 2], d[d[:, 0] > 0.5, 3].max(), (wd / "log.lammps").read_text()
 
 
-def test_taylor_green_is_step_independent_with_the_shift_and_reset_fixed_in_time(tmp_path):
+def test_taylor_green_is_step_independent_above_the_reference_step(tmp_path):
     """METHOD.md's shift v~ - v = dt/2 a_b and the reset every 10 steps both
     scale with the step, so the answer does too: at C = 0.8 the amplitude at
-    t = 3 is 17% above C = 0.25's (measured 0.959 against 0.818,
-    doc/integration.rst). With the shift over a fixed 0.25 h/c (transport/step)
-    and the reset every 2.5 h/c (reset/acoustic), the C = 0.25 run is METHOD's
-    own and C = 0.8 takes 3.2 times fewer steps for the same answer: measured
-    0.811 against 0.818 (0.9%), the density deviation 2.4% against 2.5%. The
-    bound 2% is twice the measured difference, 8 times below METHOD's."""
-    fixed = "transport/step 0.25 reset/acoustic 2.5"
-    a25, r25, _ = _tg_amplitude(tmp_path, "fixed25", 0.25, fixed)
-    a80, r80, log = _tg_amplitude(tmp_path, "fixed80", 0.8, fixed)
-    m80, _, _ = _tg_amplitude(tmp_path, "method80", 0.8, "")
-    assert "density summation every 3 steps, transport shift over 0.000625" in log
+    t = 3 is 17% above C = 0.25's (measured 0.959 against 0.818 with
+    dt/reference none, doc/integration.rst). With the default dt/reference
+    0.25, a step above 0.25 h/c shifts and resets as a step of 0.25 h/c does:
+    C = 0.8 takes 3.2 times fewer steps for the same answer (measured 0.811
+    against 0.818, 0.9%; density deviation after t = 0.5 2.4% against 2.5%).
+    The bound 2% is twice the measured difference and 8 times below METHOD's;
+    at C = 0.25 the default is METHOD's to the last digit."""
+    a25, r25, log25 = _tg_amplitude(tmp_path, "ref25", 0.25, "")
+    m25, _, mlog25 = _tg_amplitude(tmp_path, "method25", 0.25, "dt/reference none")
+    a80, r80, log = _tg_amplitude(tmp_path, "ref80", 0.8, "")
+    m80, _, _ = _tg_amplitude(tmp_path, "method80", 0.8, "dt/reference none")
+    ke = lambda text: printed(text, "final kinetic energy")  # noqa: E731
+    assert ke(log25) == ke(mlog25) and a25 == m25
+    assert "> dt/reference" not in log25          # not in force at the reference step
+    assert "> dt/reference 0.000625: transport shift over 0.000625, density summation every 3 steps" in log
     assert abs(a80 / a25 - 1) < 0.02, (a25, a80)
-    assert m80 / a25 - 1 > 0.10, (a25, m80)            # what the keywords remove
+    assert m80 / a25 - 1 > 0.10, (a25, m80)            # what dt/reference removes
     assert r80 < 1.25 * r25, (r25, r80)

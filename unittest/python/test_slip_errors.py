@@ -45,9 +45,9 @@ CASES = [
     ("fix w wall sph/slip cylinder 0.45 0 0.1", "cylinder 0.45 0 0.1 must lie inside the box"),
     ("fix t2 fluid sph/tvf density bogus", "density bogus must be kicked or staged"),
     ("fix t2 fluid sph/tvf dt/acoustic 0", "dt/acoustic coefficient 0 must be finite and > 0"),
-    ("fix t2 fluid sph/tvf transport/step 0", "transport/step 0 must be dt or a coefficient > 0"),
-    ("fix t2 fluid sph/tvf transport/step step", "Expected floating point parameter instead of 'step'"),
-    ("fix t2 fluid sph/tvf reset/acoustic -2.5", "reset/acoustic interval -2.5 must be > 0"),
+    ("fix t2 fluid sph/tvf dt/reference 0", "dt/reference 0 must be none or a coefficient > 0"),
+    ("fix t2 fluid sph/tvf dt/reference dt", "Expected floating point parameter instead of 'dt'"),
+    ("fix t2 fluid sph/tvf dt/reference 1e400", "Fix sph/tvf: 1e400 is not a finite number"),
     # numbers that overflow to inf (strtod) pass a '> 0' check: refused at parse time
     ("fix t2 fluid sph/tvf dt/acoustic 1e400", "Fix sph/tvf: 1e400 is not a finite number"),
     ("fix t2 fluid sph/tvf dt/auto 1e400", "Fix sph/tvf: 1e400 is not a finite number"),

@@ -159,8 +159,11 @@ def test_time_step_six_times_the_acoustic_limit_is_reported(tmp_path):
     particles were thrown out of the box: LAMMPS' 'Lost atoms', or a crash
     in its binning). The judge reports the drift. (With the staged density
     dtfrac 4, the map's scene, runs to its end with the density at 12%
-    instead: doc/integration.rst has the limits, 0.8 to 1.0 h/c.)"""
-    res = BENCH.run_case(_scene("tg_re1000_dt4", tend=0.1, sample=1, dtfrac=6.0), "base", tmp_path)
+    instead: doc/integration.rst has the limits, 0.8 to 1.0 h/c.) With METHOD.md's
+    step-tied shift and reset (dt/reference none): with the default reference
+    the shift is that of 0.25 h/c and this run does not explode by t = 0.1."""
+    res = BENCH.run_case(_scene("tg_re1000_dt4", tend=0.1, sample=1, dtfrac=6.0,
+                                fluid_opts="dt/reference none"), "base", tmp_path)
     out = (tmp_path / "tg_re1000_dt4" / "base" / "stdout.txt").read_text()
     assert res["rc"] != 0 and "kernel supports in one step" in out and "the run is unstable" in out
     assert "Lost atoms" not in out
