@@ -4,7 +4,7 @@ re-measured with the current build and defaults (the scenes and analytic
 references of unittest/python/test_slip_validation.py).
 
     source build/env.sh
-    /usr/bin/python3 doc/studies/startup_couette.py [--lmp LMP] [--out DIR]
+    /usr/bin/python3 doc/studies/startup_couette.py [--lmp LMP] [--out DIR] [--fluid-opts "..."]
 
 About 30 s on one core. Prints both tables as RST rows.
 """
@@ -30,10 +30,14 @@ FB = 2 * NU / D ** 2
 TIMES = (0.125, 0.375, 0.75, 1.5)
 
 
+FLUID_OPTS = ""
+
+
 def run(lmp, deck, wd, **v):
     wd.mkdir(parents=True, exist_ok=True)
     cmd = [lmp, "-in", str(deck), "-log", "log.lammps", "-screen", "none"]
-    for k, x in dict(v, common=COMMON).items():
+    extra = {"fluid_opts": FLUID_OPTS} if FLUID_OPTS else {}
+    for k, x in dict(v, common=COMMON, **extra).items():
         cmd += ["-var", k, str(x)]
     subprocess.run(cmd, cwd=wd, check=True)
 
@@ -42,7 +46,10 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--lmp", default=os.environ.get("SPH_SLIP_LMP", str(ROOT / "build" / "lammps-build" / "lmp")))
     ap.add_argument("--out", type=pathlib.Path, default=None)
+    ap.add_argument("--fluid-opts", default="", help='extra fix sph/tvf keywords, e.g. "dt/viscous 0.25"')
     a = ap.parse_args()
+    global FLUID_OPTS
+    FLUID_OPTS = a.fluid_opts
     out = a.out or pathlib.Path(tempfile.mkdtemp(prefix="startup_couette_"))
     dx = 2 * D / N
     print("start-up Poiseuille (b, t, SPH, exact, error)")

@@ -35,14 +35,14 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
                         [dt/auto fraction] [check N limit warn|error | check no]
                         [density kicked|staged] [dt/acoustic C]
-                        [dt/reference C|none]
+                        [dt/reference C|none] [dt/viscous C]
 ------------------------------------------------------------------------- */
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
-    staged(1), pair(nullptr),
-    kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dt_reference(0.25), dt_factor(0.0),
-    dt_acoustic(0.25), restored(0), keep_boundary_rho(0), fresh(1), vaux_valid(0),
+    staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dt_reference(0.25),
+    dt_factor(0.0), dt_acoustic(0.25), dt_viscous(0.125), restored(0), keep_boundary_rho(0),
+    fresh(1), vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
@@ -62,6 +62,12 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       reset_steps = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
       if (reset_steps < 0)
         error->all(FLERR, "Fix sph/tvf: reset interval {} must be >= 0 (0 = never)", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(key, "dt/viscous") == 0) {
+      need(1);
+      dt_viscous = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
+      if (!(dt_viscous > 0.0))
+        error->all(FLERR, "Fix sph/tvf: dt/viscous coefficient {} must be > 0", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(key, "dt/reference") == 0) {
       need(1);
@@ -216,7 +222,7 @@ double FixSPHTVF::auto_timestep()
   const double nu = pair->max_viscosity() / pair->eos.rho0;
   const double g = sqrt(gravity[0] * gravity[0] + gravity[1] * gravity[1] + gravity[2] * gravity[2]);
   dt_limits[0] = dt_acoustic * h / pair->eos.c;
-  dt_limits[1] = nu > 0.0 ? 0.125 * h * h / nu : INFINITY;
+  dt_limits[1] = nu > 0.0 ? dt_viscous * h * h / nu : INFINITY;
   dt_limits[2] = g > 0.0 ? 0.25 * sqrt(h / g) : INFINITY;
   return dt_factor * MIN(dt_limits[0], MIN(dt_limits[1], dt_limits[2]));
 }

@@ -92,6 +92,7 @@ class FixSPHTVF : public Fix {
   double dt_reference;    // C_ref: shift and reset as for a step <= C_ref h/c (0: none)
   double dt_factor;  // > 0: automatic time step at this fraction of the limit
   double dt_acoustic;  // acoustic limit dt_acoustic * h / c
+  double dt_viscous;   // viscous limit dt_viscous * h^2 / nu
   double dt_limits[3];
   int restored;      // kick[] came from a restart file: keep it at setup
   int keep_boundary_rho;             // setup: put back the last step's boundary densities

@@ -159,3 +159,29 @@ def test_taylor_green_is_step_independent_above_the_reference_step(tmp_path):
     assert abs(a80 / a25 - 1) < 0.02, (a25, a80)
     assert m80 / a25 - 1 > 0.10, (a25, m80)            # what dt/reference removes
     assert r80 < 1.25 * r25, (r25, r80)
+
+
+def test_viscous_step_limit_on_taylor_green_re1(tmp_path):
+    """Taylor-Green at Re 1 (40 x 40; the viscous limit binds, 8 times below
+    the acoustic one): METHOD.md's viscous coefficient 0.125 h^2/nu is 4 times
+    inside the explicit viscous term's stability limit. Measured on 17 Dec
+    2026: dt/viscous 0.5 runs to t = 0.025 with the fitted amplitude 1.1% below
+    exact (0.125: 1.4% above; the same 0.1 dx random start), 0.7 blows up by
+    t = 0.01 (the linear bound of forward-Euler diffusion with this kernel's
+    Laplacian lies between). Asserted: 0.5 within 3% of exact, 0.7 stops with
+    fix sph/tvf's unstable-run message."""
+    import subprocess
+    from conftest import LMP
+    deck = EXAMPLES / "taylor_green" / "in.taylor_green"
+    res = {}
+    for cv in (0.5, 0.7):
+        wd = tmp_path / f"cv{cv}"
+        wd.mkdir()
+        cmd = [LMP, "-in", str(deck), "-log", "log.lammps", "-var", "n", "40", "-var", "Re", "1",
+               "-var", "tend", "0.025", "-var", "fluid_opts", f"dt/viscous {cv}"]
+        res[cv] = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, timeout=600)
+    assert res[0.5].returncode == 0, res[0.5].stdout[-2000:]
+    assert "viscous 0.0003125" in res[0.5].stdout
+    d = np.loadtxt(tmp_path / "cv0.5" / "tg.dat")
+    assert abs(d[-1, 4] / d[-1, 2] - 1) < 0.03, d[-1]
+    assert res[0.7].returncode != 0 and "the run is unstable" in res[0.7].stdout
