@@ -33,6 +33,13 @@ endfunction()
 sph_slip_gtest(test_kernel)
 sph_slip_gtest(test_pair_tvf)
 
-add_test(NAME python COMMAND ${SPH_SLIP_PYTHON} -m pytest -q -p no:cacheprovider
-         ${CMAKE_CURRENT_SOURCE_DIR}/python)
-set_tests_properties(python PROPERTIES ENVIRONMENT "${SPH_SLIP_ENV}" TIMEOUT 3000)
+# one CTest entry per Python test file (python.<file>), so that a failure
+# names itself and ctest -j can run files side by side; -R python runs them all
+file(GLOB SPH_SLIP_PYTESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+foreach(pyfile ${SPH_SLIP_PYTESTS})
+  get_filename_component(stem ${pyfile} NAME_WE)
+  string(REGEX REPLACE "^test_" "" stem ${stem})
+  add_test(NAME python.${stem} COMMAND ${SPH_SLIP_PYTHON} -m pytest -q -p no:cacheprovider ${pyfile}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.${stem} PROPERTIES ENVIRONMENT "${SPH_SLIP_ENV}" TIMEOUT 3000)
+endforeach()
