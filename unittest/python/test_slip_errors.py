@@ -1,5 +1,8 @@
-"""fix sph/slip and fix rigid/ellipse: bad input gives a clear ERROR that
-names the style and the argument (real LAMMPS through the Python module)."""
+"""The styles of SPH_SLIP: bad input gives a clear ERROR that names the style
+and the argument (real LAMMPS through the Python module). CASES is the
+package's bad-input table (81 cases; test_hardening.py has 9 more): each
+asserts that the command fails with a LAMMPS error, the message, and no
+crash (a crash would end the whole pytest process)."""
 import pytest
 
 from conftest import expect_error
@@ -70,6 +73,43 @@ CASES = [
     ("create_ellipse_band 1 0.2 0.1 0.25 0 0 0.05", "expected type a b xc yc theta dx depth, got 7"),
     ("create_ellipse_band 1 0.2 0.1 0.25 0.6 0 0.02 0.06",
      "the ellipse leaves the box along a non-periodic direction"),
+    # pair_style sph/tvf and pair_coeff
+    ("pair_style sph/tvf", "expected a cutoff"),
+    ("pair_style sph/tvf -0.15 c 10", "cutoff -0.15 must be > 0"),
+    ("pair_style sph/tvf 0.15 c", "keyword c needs a value"),
+    ("pair_style sph/tvf 0.15 c -1", "sound speed c -1 must be > 0"),
+    ("pair_style sph/tvf 0.15 c 10 rho0 0", "rho0 0 must be > 0"),
+    ("pair_style sph/tvf 0.15 c 10 pb -1", "background pressure pb -1 must be >= 0"),
+    ("pair_style sph/tvf 0.15 c 10 delta -0.1", "density diffusion delta -0.1 must be >= 0"),
+    ("pair_style sph/tvf 0.15 c 10 kernel gauss", "gauss"),
+    ("pair_style sph/tvf 0.15 c 10 bogus 1", "unknown keyword bogus"),
+    ("pair_style sph/tvf 0.15", "the sound speed keyword c is required"),
+    ("pair_coeff * * 1.0 2.0", "expected I J eta"),
+    ("pair_coeff * * 0", "viscosity eta 0 must be > 0"),
+    ("fix t3 fluid sph/tvf\nrun 0", "allows only one fix sph/tvf"),
+    ("comm_modify vel no\nrun 0", "requires ghost velocities: use comm_modify vel yes"),
+    ("unfix tvf\n" + "fix w wall sph/slip plane 0 -0.5 0 0 1 0\nrun 0", "requires fix sph/tvf"),
+    # fix sph/tvf keywords
+    ("fix t2 fluid sph/tvf reset -1", "reset interval -1 must be >= 0"),
+    ("fix t2 fluid sph/tvf transport maybe", "transport must be yes or no, not maybe"),
+    ("fix t2 fluid sph/tvf dt/auto 0", "dt/auto fraction 0 must be > 0"),
+    ("fix t2 fluid sph/tvf check 0 0.03 warn", "check interval 0 must be > 0"),
+    ("fix t2 fluid sph/tvf check 10 0 warn", "check density limit 0 must be > 0"),
+    ("fix t2 fluid sph/tvf check 10 0.03 shout", "check action must be warn or error, not shout"),
+    ("fix t2 fluid sph/tvf bodyforce 1 0 1", "bodyforce z component must be 0 in 2d"),
+    ("fix t2 fluid sph/tvf bogus", "unknown keyword bogus"),
+    # fix rigid/ellipse keywords and fix sph/slip's surface
+    ("fix b wall rigid/ellipse 0.5 0.25 0.25 -0.55 0 repulsion maybe", "repulsion must be yes or no, not maybe"),
+    ("fix b wall rigid/ellipse 0.5 0.25 0.25 -0.55 0 eps 0", "eps 0 must be > 0"),
+    ("fix b wall rigid/ellipse 0.5 0.25 0.25 -0.55 0 bogus 1", "unknown keyword bogus"),
+    ("fix b wall rigid/ellipse 0.5 0.25 0.25 -0.55 0 force 1", "force needs fx fy"),
+    ("fix b wall rigid/ellipse 0.5 0.25", "expected a b xc yc theta"),
+    ("fix s wall sph/slip surface tvf\nrun 0", "does not describe a surface"),
+    ("fix b wall rigid/ellipse 0.5 0.25 0.25 -0.55 0 torque/correct perhaps",
+     "torque/correct must be yes or no, not perhaps"),
+    ("fix b wall rigid/ellipse 0.5 0.25 0.25 -0.55 0 cm -1", "cm -1 must be > 0"),
+    ("fix t2 fluid sph/tvf check", "keyword check needs 1 value"),
+    ("fix t2 fluid sph/tvf check 10 0.03", "keyword check needs 3 value"),
 ]
 
 
