@@ -138,10 +138,7 @@ int FixRigidEllipse::setmask()
 void FixRigidEllipse::init()
 {
   fresh = 1;
-  hub = nullptr;
-  for (int i = 0; i < modify->nfix; i++)
-    if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) hub = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
-  if (!hub) error->all(FLERR, "Fix rigid/ellipse requires fix sph/tvf");
+  hub = FixSPHTVF::find(lmp, "Fix rigid/ellipse");
   // one health-check setting for the package: fix sph/tvf's
   check_every = hub->check_interval();
   nevery = check_every > 0 ? check_every : 1;

@@ -154,10 +154,7 @@ int FixSPHSlip::setmask()
 
 void FixSPHSlip::init()
 {
-  hub = nullptr;
-  for (int i = 0; i < modify->nfix; i++)
-    if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) hub = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
-  if (!hub) error->all(FLERR, "Fix sph/slip requires fix sph/tvf (the fluid integrator)");
+  hub = FixSPHTVF::find(lmp, "Fix sph/slip");
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix sph/slip requires pair_style sph/tvf");
 

@@ -158,6 +158,20 @@ FixSPHTVF::~FixSPHTVF()
   memory->destroy(kick);
 }
 
+FixSPHTVF *FixSPHTVF::find(LAMMPS *lmp, const std::string &who)
+{
+  FixSPHTVF *hub = nullptr;
+  int nfound = 0;
+  for (int i = 0; i < lmp->modify->nfix; i++)
+    if (strcmp(lmp->modify->fix[i]->style, "sph/tvf") == 0) {
+      hub = dynamic_cast<FixSPHTVF *>(lmp->modify->fix[i]);
+      nfound++;
+    }
+  if (nfound == 0) lmp->error->all(FLERR, "{} requires fix sph/tvf (the fluid integrator)", who);
+  if (nfound > 1) lmp->error->all(FLERR, "{} allows only one fix sph/tvf ({} defined)", who, nfound);
+  return hub;
+}
+
 int FixSPHTVF::setmask()
 {
   return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE | (check_every > 0 ? END_OF_STEP : 0);

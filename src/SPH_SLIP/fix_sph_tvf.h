@@ -29,6 +29,11 @@ class FixSPHSlip;
 
 class FixSPHTVF : public Fix {
  public:
+  // the package's hub: the one fix sph/tvf of the input, found by the styles
+  // that need it in their init(); an error naming who asks if there is none
+  // or more than one
+  static FixSPHTVF *find(class LAMMPS *lmp, const std::string &who);
+
   FixSPHTVF(class LAMMPS *, int, char **);
   ~FixSPHTVF() override;
   int setmask() override;

@@ -165,16 +165,7 @@ void PairSPHTVF::init_style()
   if (!comm->ghost_velocity)
     error->all(FLERR, "Pair style sph/tvf requires ghost velocities: use comm_modify vel yes");
 
-  fix_tvf = nullptr;
-  int nfound = 0;
-  for (int i = 0; i < modify->nfix; i++)
-    if (strcmp(modify->fix[i]->style, "sph/tvf") == 0) {
-      fix_tvf = dynamic_cast<FixSPHTVF *>(modify->fix[i]);
-      nfound++;
-    }
-  if (nfound == 0)
-    error->all(FLERR, "Pair style sph/tvf requires fix sph/tvf (it defines the fluid group)");
-  if (nfound > 1) error->all(FLERR, "Pair style sph/tvf allows only one fix sph/tvf");
+  fix_tvf = FixSPHTVF::find(lmp, "Pair style sph/tvf");
 
   kernel.set(kernel_type, domain->dimension, cut_global);
   contact_body = contact_wall = contact_near_bits = 0;
