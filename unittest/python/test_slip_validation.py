@@ -10,6 +10,7 @@ test_slip.py, with real lmp runs (doc/validation_slip.rst has the numbers):
 """
 import math
 import pathlib
+import re
 import sys
 import warnings
 
@@ -303,3 +304,45 @@ def test_guard_off_divides_by_nothing_and_the_health_check_stops_it(tmp_path):
     assert res.returncode != 0
     assert "ERROR" in res.stdout and "step 100: the fluid density deviates" in res.stdout
     assert "non-finite" not in res.stdout and "nan" not in res.stdout.lower().split("error")[0]
+
+
+def test_four_ranks_walls_split(tmp_path):
+    """The Couette-Poiseuille channel of the two-rank tests on 4 ranks
+    ("4 1 1": each wall spans four sub-domains, the moving wall's particles
+    cross three rank boundaries in 500 steps) against serial: 1e-10 relative
+    in vx, the summation order alone differing."""
+    deck = tmp_path / "in.split"
+    deck.write_text(MPI_DECK)
+    states = []
+    for np_, procs in ((1, "1 1 1"), (4, "4 1 1")):
+        wd = tmp_path / f"np{np_}"
+        wd.mkdir()
+        out = run_lmp(deck, wd, {"reset": 10, "np": np_, "procs": procs, "common": COMMON}, np=np_)
+        if np_ == 4:
+            assert "4 by 1 by 1 MPI processor grid" in out
+        states.append(np.loadtxt(wd / "state.dump", skiprows=9))
+    rel = _max_rel_dvx(*states)
+    assert rel <= MPI_TOL, rel
+
+
+def test_restart_written_on_two_ranks_continues_on_one_and_four(tmp_path):
+    """The slip-wall restart deck: run N on 2 ranks, write_restart; read it on
+    1 and on 4 ranks and run N more: each agrees with the uninterrupted serial
+    2N run to 1e-10 relative in v and 1e-12 in x (only the summation order
+    differs between rank counts; the restart carries the whole state)."""
+    deck = pathlib.Path(__file__).parent / "decks" / "in.restart_channel"
+    run_lmp(deck, tmp_path, {"mode": "full"})
+    run_lmp(deck, tmp_path, {"mode": "write"}, np=2)
+    full = np.loadtxt(tmp_path / "state.full", skiprows=9)
+    for np_ in (1, 4):
+        out = run_lmp(deck, tmp_path, {"mode": "read"}, np=np_)
+        grid = re.findall(r"(\d+) by (\d+) by (\d+) MPI processor grid", out)[-1]
+        assert math.prod(int(g) for g in grid) == np_, grid
+        cont = np.loadtxt(tmp_path / "state.read", skiprows=9)
+        assert full.shape == cont.shape
+        np.testing.assert_array_equal(full[:, 0], cont[:, 0])
+        dx = full[:, 1] - cont[:, 1]
+        dx -= np.round(dx)
+        assert np.abs(dx).max() <= 1e-12, np_
+        assert np.abs(full[:, 2] - cont[:, 2]).max() <= 1e-12, np_
+        assert np.abs(full[:, 3:] - cont[:, 3:]).max() <= 1e-10 * np.abs(full[:, 3:]).max(), np_
