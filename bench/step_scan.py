@@ -10,7 +10,9 @@ Each case runs examples/ellipse/in.ellipse from the deck's start (X0 2,
 Y0 0.2 d, theta0 0) to a short end time, before the body's first half turn
 (where a twin started 1e-6 d higher stays within 1e-6 of it), once with the
 default step and once per step setting; the table gives the steps per unit
-time and |dY|/d, |dtheta|, |dOmega| at the end against the default run.
+time and |dY|/d, |dtheta|, |dOmega| at the end against the default run
+(interpolated to the same time); "half" (half the default step) shows the
+default's own time-step error.
 Run directories and the table: bench/results/steps/ (a finished run is not
 repeated).  On one core: about 40 minutes in all (b/dx 20 dominates).
 """
@@ -34,6 +36,7 @@ OUT = HERE / "results" / "steps"
 SETTINGS = {
     "default": "",
     "twin": "",                                  # Y0 + 1e-6 d: the noise floor
+    "half": "dt/viscous 0.0625 dt/acoustic 0.125",  # half the default step: its own error
     "visc0.25": "dt/viscous 0.25",
     "visc0.35": "dt/viscous 0.35",
     "visc0.5": "dt/viscous 0.5",
@@ -44,9 +47,9 @@ SETTINGS = {
 CASES = [
     # name, deck variables, settings
     ("b1.4_Re1_res5", dict(beta=1.4, Re=1, res=5, tend=0.5),
-     ["default", "twin", "visc0.25", "visc0.35", "visc0.5"]),
+     ["default", "twin", "half", "visc0.25", "visc0.35", "visc0.5"]),
     ("b1.4_Re10_res10", dict(beta=1.4, Re=10, res=10, tend=0.5),
-     ["default", "twin", "ac0.5", "visc0.35", "ac0.5_visc0.35", "ac0.8_visc0.35"]),
+     ["default", "twin", "half", "ac0.5", "visc0.35", "ac0.5_visc0.35", "ac0.8_visc0.35"]),
     ("b1.4_Re10_res20", dict(beta=1.4, Re=10, res=20, tend=0.25),
      ["default", "ac0.5_visc0.35"]),
 ]
@@ -91,9 +94,11 @@ def main():
             warn = log.count("WARNING: Fix sph/tvf") + log.count("WARNING: Fix rigid/ellipse")
             if ref is None:
                 ref = d
-            n = min(len(ref), len(d))
-            e = d[n - 1] - ref[n - 1]
-            row = dict(case=name, setting=s, steps_per_time=round(1 / dt), t=float(d[n - 1, 0]),
+            # both at the last time both reached (the output times differ with dt)
+            t1 = min(ref[-1, 0], d[-1, 0])
+            e = np.array([np.interp(t1, d[:, 0], d[:, k]) - np.interp(t1, ref[:, 0], ref[:, k])
+                          for k in range(d.shape[1])])
+            row = dict(case=name, setting=s, steps_per_time=round(1 / dt), t=float(t1),
                        dY=abs(e[2]), dtheta_deg=abs(np.degrees(e[3])), dOmega=abs(e[6]),
                        warnings=warn, wall_s=float((wd / "wall.txt").read_text()))
             rows.append(row)
