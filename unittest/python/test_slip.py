@@ -24,24 +24,30 @@ def steady_profile(tmp_path, Llo, Lup, tend):
     return data[:, 2], data[:, 3]
 
 
-# (Llo, Lup, end time): several viscous times d^2/nu of the slowest mode
-CASES = [(0.0, 0.0, 3.0), (0.0, 0.5, 4.0), (0.2, 0.2, 4.0), (0.0, math.inf, 10.0)]
+# (Llo, Lup, end time, L2 bound): several viscous times d^2/nu of the slowest
+# mode. Tolerances: 3 times the error measured on 17 Dec 2026 at these end
+# times (doc/validation_slip.rst, table40), rounded up: L2 0.064%, 0.055%,
+# 0.029%, 0.147%; slip lengths at most 5.6e-4 d off (the no-slip walls act
+# as L = 0.16 dx^2/d = 4e-4 d); free-slip wall shear 7.3e-4 of fb d/nu.
+CASES = [(0.0, 0.0, 3.0, 0.002), (0.0, 0.5, 4.0, 0.002), (0.2, 0.2, 4.0, 0.001),
+         (0.0, math.inf, 10.0, 0.005)]
+SLIP_TOL = 2e-3 * D        # 3.5 x the largest measured 5.6e-4 d
+FREE_TOL = 3e-3            # 4 x the measured 7.3e-4, in units of fb d / nu
 
 
-@pytest.mark.parametrize("Llo,Lup,tend", CASES)
-def test_steady_poiseuille_with_slip(tmp_path, Llo, Lup, tend):
+@pytest.mark.parametrize("Llo,Lup,tend,l2tol", CASES)
+def test_steady_poiseuille_with_slip(tmp_path, Llo, Lup, tend, l2tol):
     y, u = steady_profile(tmp_path, Llo, Lup, tend)
     ue = poiseuille_slip(y, D, FB, NU, Llo, Lup)
     l2 = math.sqrt(np.sum((u - ue) ** 2) / np.sum(ue ** 2))
-    assert l2 <= 0.01, f"relative L2 error {l2:.4f}"
-    # slip length measured from the near-wall profile: within 3% of the
-    # prescribed one or 0.01 d, whichever is larger
+    assert l2 <= l2tol, f"relative L2 error {l2:.5f}"
+    # slip length measured from the near-wall profile
     for wall, side, L in ((-D, -1, Llo), (D, 1, Lup)):
         if math.isinf(L):
             # free slip: no shear at the wall; the wall shear rate against
-            # the no-slip one fb d / nu, to the same 1% as the profile
+            # the no-slip one fb d / nu
             _, dudn = near_wall_fit(y, u, wall, side, DX)
-            assert abs(dudn) <= 0.01 * FB * D / NU, dudn
+            assert abs(dudn) <= FREE_TOL * FB * D / NU, dudn
         else:
             Lm = slip_length_from_profile(y, u, wall, side, DX)
-            assert abs(Lm - L) <= max(0.03 * L, 0.01 * D), (wall, Lm, L)
+            assert abs(Lm - L) <= SLIP_TOL, (wall, Lm, L)

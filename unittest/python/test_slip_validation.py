@@ -37,9 +37,10 @@ STARTUP_FB = 2 * NU / D ** 2          # U0 = fb d^2 / (2 nu) = 1
 # 97% (b = 0) and 92% (b = 0.2) of the steady centreline velocity.  They are
 # multiples of the 50-step output interval of the deck (50 dt = 1/64).
 STARTUP_TIMES = (0.125, 0.375, 0.75, 1.5)
-# Weakly compressible SPH at c = 10 U0: Mach 0.1-0.14, so O(Ma^2) ~ 1-2%
-# compressibility error in transients; 2% is the method's accuracy claim.
-STARTUP_TOL = 0.02
+# Measured on 17 Dec 2026 (doc/studies/startup_couette.py): at most 0.082%
+# (b = 0, t = 1.5); the bound is 3 times that, rounded up. (The method's own
+# claim at Mach 0.1-0.14 is O(Ma^2) ~ 1-2%: a tenfold loss would still pass it.)
+STARTUP_TOL = 0.0025
 
 
 @pytest.mark.parametrize("b", [0.0, 0.2])
@@ -64,7 +65,10 @@ def test_startup_poiseuille_centreline(tmp_path, b):
 # ---------------------------------------------------------------------------
 
 COUETTE = dict(N=40, Llo=0.1, Lup=0.3, U=1.0)   # the deck's defaults (tend 8)
-COUETTE_TOL = 0.01
+# 3 times the errors measured on 17 Dec 2026 (doc/validation_slip.rst),
+# rounded up: L2 0.012%, shear rate 0.0015%, lower-wall velocity 0.088%,
+# upper-wall 0.0037%, slip velocity 0.026%
+COUETTE_TOL = dict(l2=4e-4, shear=5e-5, lower=3e-3, upper=1.2e-4, slip=8e-4)
 
 
 def test_couette_slip(tmp_path):
@@ -78,16 +82,16 @@ def test_couette_slip(tmp_path):
     gamma = c["U"] / (2 * D + c["Llo"] + c["Lup"])
     ue = couette_slip(y, D, c["U"], c["Llo"], c["Lup"])
     l2 = math.sqrt(np.sum((u - ue) ** 2) / np.sum(ue ** 2))
-    assert l2 <= COUETTE_TOL, l2
+    assert l2 <= COUETTE_TOL["l2"], l2
     slope = np.polyfit(y, u, 1)[0]
-    assert abs(slope / gamma - 1) <= COUETTE_TOL, (slope, gamma)
+    assert abs(slope / gamma - 1) <= COUETTE_TOL["shear"], (slope, gamma)
     # fluid velocity extrapolated to each wall
     uw_lo, _ = near_wall_fit(y, u, -D, -1, dx)
     uw_up, _ = near_wall_fit(y, u, D, 1, dx)
-    assert abs(uw_lo / (gamma * c["Llo"]) - 1) <= COUETTE_TOL, (uw_lo, gamma * c["Llo"])
-    assert abs(uw_up / (c["U"] - gamma * c["Lup"]) - 1) <= COUETTE_TOL, uw_up
+    assert abs(uw_lo / (gamma * c["Llo"]) - 1) <= COUETTE_TOL["lower"], (uw_lo, gamma * c["Llo"])
+    assert abs(uw_up / (c["U"] - gamma * c["Lup"]) - 1) <= COUETTE_TOL["upper"], uw_up
     # and the slip velocity of the moving wall, wall minus fluid
-    assert abs((c["U"] - uw_up) / (gamma * c["Lup"]) - 1) <= COUETTE_TOL, uw_up
+    assert abs((c["U"] - uw_up) / (gamma * c["Lup"]) - 1) <= COUETTE_TOL["slip"], uw_up
 
 
 # ---------------------------------------------------------------------------
