@@ -80,8 +80,9 @@ OUT = HERE / "results" / "cfl"
 # step: METHOD.md's (dt/reference none, the scan of results/cfl) or, with
 # --fixed-in-time, as for a step of at most 0.25 h/c (the default of fix
 # sph/tvf since 17 Dec 2026; results/cfl_fixed)
-FIXED = " dt/reference 0.25"
-FIXED_OPTS = " dt/reference none"
+REFERENCE_OPTS = " dt/reference 0.25"
+METHOD_OPTS = " dt/reference none"
+STEP_OPTS = METHOD_OPTS        # the mode of this run (main)
 ELLIPSE = ROOT / "examples" / "ellipse" / "in.ellipse"
 ELLIPSE_COMMON = ROOT / "examples" / "common" / "ellipse_channel.lmp"
 TG = ROOT / "examples" / "taylor_green" / "in.taylor_green"
@@ -317,8 +318,9 @@ def analyse(case, out, rc, wd):
 def case_vars(case, C):
     """The deck variables of one run; reset_per_time keeps the density
     summation interval fixed in time (every 10 steps at C = 0.25)."""
-    v = dict(case["vars"], fluid_opts=f"density staged dt/acoustic {C:g}" + FIXED_OPTS)
-    if case.get("reset_per_time"):
+    v = dict(case["vars"], fluid_opts=f"density staged dt/acoustic {C:g}" + STEP_OPTS)
+    # (with the reference step the reset interval already follows time)
+    if case.get("reset_per_time") and STEP_OPTS == METHOD_OPTS:
         v["reset"] = max(1, round(2.5 / C))
     return v
 
@@ -534,9 +536,9 @@ def main():
                          "none' (METHOD.md's step-tied shift and reset); results in "
                          "bench/results/cfl_fixed/")
     args = ap.parse_args()
-    global OUT, FIXED_OPTS
+    global OUT, STEP_OPTS
     if args.fixed_in_time:
-        OUT, FIXED_OPTS = HERE / "results" / "cfl_fixed", FIXED
+        OUT, STEP_OPTS = HERE / "results" / "cfl_fixed", REFERENCE_OPTS
     args.csv = args.csv or str(OUT / "cfl_scan.csv")
     OUT.mkdir(parents=True, exist_ok=True)
     global DECKS_MD5

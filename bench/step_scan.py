@@ -11,8 +11,9 @@ Y0 0.2 d, theta0 0) to a short end time, before the body's first half turn
 (where a twin started 1e-6 d higher stays within 1e-6 of it), once with the
 default step and once per step setting; the table gives the steps per unit
 time and |dY|/d, |dtheta|, |dOmega| at the end against the default run
-(interpolated to the same time); "half" (half the default step) shows the
-default's own time-step error.
+(interpolated to the same time); "half" (half the default step, below the
+reference step and so with METHOD.md's step-tied shift and reset) shows the
+default's own time-step error plus that change.
 Run directories and the table: bench/results/steps/ (a finished run is not
 repeated).  On one core: about 40 minutes in all (b/dx 20 dominates).
 """
@@ -36,7 +37,9 @@ OUT = HERE / "results" / "steps"
 SETTINGS = {
     "default": "",
     "twin": "",                                  # Y0 + 1e-6 d: the noise floor
-    "half": "dt/viscous 0.0625 dt/acoustic 0.125",  # half the default step: its own error
+    # half the default step (below the reference step, so with METHOD's
+    # step-tied shift and reset: the integrator's error plus that change)
+    "half": "dt/viscous 0.0625 dt/acoustic 0.125",
     "visc0.25": "dt/viscous 0.25",
     "visc0.35": "dt/viscous 0.35",
     "visc0.5": "dt/viscous 0.5",
@@ -90,7 +93,11 @@ def main():
             wd = run(a.lmp, name, s, vars_)
             d = np.loadtxt(wd / "traj.dat")
             log = (wd / "log.lammps").read_text()
-            dt = float(DT.findall(log)[-1])
+            dts = DT.findall(log)
+            if not dts:
+                raise SystemExit(f"{wd}/log.lammps: no 'fix sph/tvf: timestep' line (the deck "
+                                 "must use dt/auto with a step other than the timestep command's)")
+            dt = float(dts[-1])
             warn = log.count("WARNING: Fix sph/tvf") + log.count("WARNING: Fix rigid/ellipse")
             if ref is None:
                 ref = d

@@ -31,6 +31,9 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 static constexpr int NBODY = 7;    // r'(2), G'(2), n'(2), depth
+// first value of a layout-2 global restart record (layout 1 began with the
+// body's x centre, never this)
+static constexpr double RESTART_TAG = -7.25e301;
 
 /* ----------------------------------------------------------------------
    fix ID group rigid/ellipse a b xc yc theta_deg [rho_s v] [bodyforce yes|no]
@@ -46,6 +49,8 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     slipfix(nullptr)
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
+  // periodic images are taken axis by axis (set_body_coords, fluid_inside)
+  if (domain->triclinic) error->all(FLERR, "Fix rigid/ellipse requires an orthogonal box");
   if (narg < 8) error->all(FLERR, "Illegal fix rigid/ellipse command: expected a b xc yc theta");
   a = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[3], lmp);
   b = SPHSlipParse::finite(FLERR, "Fix rigid/ellipse", arg[4], lmp);
@@ -97,8 +102,6 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
   cmd_state[0] = xc[0];
   cmd_state[1] = xc[1];
   cmd_state[2] = theta;
-  cmd_state[3] = a;
-  cmd_state[4] = b;
   fsum[0] = fsum[1] = tsum = fwall[0] = fwall[1] = twall = 0.0;
   acc[0] = acc[1] = alpha = 0.0;
   gap[0] = gap[1] = gapmin = INFINITY;
@@ -371,10 +374,9 @@ void FixRigidEllipse::setup(int vflag)
     const bigint inside = fluid_inside(deepest);
     if (inside > 0)
       error->all(FLERR,
-                 "Fix rigid/ellipse {}: {} fluid atom(s) lie inside the declared ellipse a={} b={} "
-                 "(the deepest {:.4g}): delete the fluid inside it, or declare the ellipse of the "
-                 "particle band",
-                 id, inside, a, b, deepest);
+                 "Fix rigid/ellipse {}: {} fluid atom(s) up to {:.4g} inside the ellipse a={} b={}: "
+                 "delete the fluid inside it, or declare the ellipse of the particle band",
+                 id, inside, deepest, a, b);
   }
   start_checked = 1;
   // gap check at the start, then forces and particle velocities
@@ -663,27 +665,31 @@ int FixRigidEllipse::maxsize_restart()
 void FixRigidEllipse::write_restart(FILE *fp)
 {
   if (comm->me == 0) {
-    // layout 2: a NaN tag first (layout 1 began with the finite centre),
-    // then the semi-axes, so that a command with other axes is refused
-    double list[12] = {NAN, 2.0, a, b, xc[0], xc[1], theta, vc[0], vc[1], omega, acc[0], acc[1]};
-    const double last = alpha;
-    int size = 13 * sizeof(double);
+    // layout 2: a tag no centre coordinate has (layout 1 began with the
+    // centre), the layout, the semi-axes (a command with other axes is
+    // refused) and the body's atom count, then the state as in layout 1
+    double list[14] = {RESTART_TAG, 2.0, a, b, (double) nbody, xc[0], xc[1], theta,
+                       vc[0], vc[1], omega, acc[0], acc[1], alpha};
+    int size = 14 * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 12, fp);
-    fwrite(&last, sizeof(double), 1, fp);
+    fwrite(list, sizeof(double), 14, fp);
   }
 }
 
 void FixRigidEllipse::restart(char *buf)
 {
   auto list = (double *) buf;
-  if (std::isnan(list[0])) {
+  if (list[0] == RESTART_TAG) {
+    if (list[1] != 2.0)
+      error->all(FLERR, "Fix rigid/ellipse {}: restart layout {} is not known to this version", id,
+                 list[1]);
     if (list[2] != a || list[3] != b)
       error->all(FLERR,
                  "Fix rigid/ellipse {}: the restart's body has semi-axes {} {}, the command {} {}: "
                  "its atoms were placed for the restart's",
                  id, list[2], list[3], a, b);
-    list += 4;
+    nbody = static_cast<bigint>(list[4]);
+    list += 5;
   }
   if (comm->me == 0 && (list[0] != cmd_state[0] || list[1] != cmd_state[1] || list[2] != cmd_state[2]))
     error->warning(FLERR,

@@ -82,7 +82,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   int body_set;             // body-frame arrays are filled
   bigint nbody;             // body atoms when the body frame was set
   int start_checked;        // the fluid-inside check of the first setup ran
-  double cmd_state[5];      // xc, yc, theta, a, b as the command gave them
+  double cmd_state[3];      // xc, yc, theta as the command gave them
   int restored;             // state read from a restart file: keep acc/alpha at setup
   int fresh;                // init() ran since the last setup (else 'run pre no': keep them)
   int torque_correction;    // remove the Laplacian-form torque eta * circulation

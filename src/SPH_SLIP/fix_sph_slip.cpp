@@ -185,9 +185,9 @@ void FixSPHSlip::init()
   // neighbour is that far and every particle would be guarded
   if (guard * pair->kernel.h > pair->kernel.cut)
     error->all(FLERR,
-               "Fix sph/slip {}: guard {} puts d_E at {:.4g}, beyond the kernel support {:.4g} "
-               "(guard <= {:.4g})",
-               id, guard, guard * pair->kernel.h, pair->kernel.cut, pair->kernel.cut / pair->kernel.h);
+               "Fix sph/slip {}: guard {} must be <= {:.4g}: d_E = g h = {:.4g} is beyond the "
+               "kernel support",
+               id, guard, pair->kernel.cut / pair->kernel.h, guard * pair->kernel.h);
 
   surface = this;
   if (surface_id) {
@@ -227,11 +227,14 @@ void FixSPHSlip::setup(int /*vflag*/)
   int *mask = atom->mask;
   for (int i = 0; i < atom->nlocal; i++)
     if (mask[i] & groupbit)
-      for (int k = 0; k < 3; k++) dvmax = MAX(dvmax, fabs(v[i][k] - vwall[k]));
+      for (int k = 0; k < 3; k++) {
+        const double dv = fabs(v[i][k] - vwall[k]);
+        if (!(dv <= dvmax)) dvmax = std::isnan(dv) ? INFINITY : dv;    // NaN counts
+      }
   MPI_Allreduce(&dvmax, &all, 1, MPI_DOUBLE, MPI_MAX, world);
-  if (all > 0.0)
+  if (all != 0.0)
     error->all(FLERR,
-               "Fix sph/slip {}: group {} atoms move {:.4g} off the wall's velocity ({} {} {}): "
+               "Fix sph/slip {}: group {} atoms move {:.4g} off the wall's velocity {} {} {}; "
                "set their velocity to the wall's (keyword velocity moves a plane wall)",
                id, group->names[igroup], all, vwall[0], vwall[1], vwall[2]);
 }
@@ -342,7 +345,7 @@ void FixSPHSlip::update_boundary()
   const double cutsq = kernel.cut * kernel.cut;
   // guard 0 (off) still keeps d_E positive: E on the solid side would
   // divide by zero (1e-6 h: the run then fails as without a guard, finitely)
-  const double dEmin = guard > 0.0 ? guard * kernel.h : 1e-6 * kernel.h;
+  const double dEmin = MAX(guard, 1e-6) * kernel.h;
   const double *g = hub->gravity;
   const int freeslip = std::isinf(slip);
   double nactive = 0.0, nguard = 0.0, dEseen = INFINITY, depthmax = 0.0;
@@ -448,7 +451,7 @@ void FixSPHSlip::update_boundary()
     // (never in a healthy run, where boundary densities stay within a few %)
     // and reported by the health check
     const double r = eos.density(p * inv), rmin = RHO_FLOOR * eos.rho0;
-    if (r >= rmin) rho[i] = r;
+    if (!(r < rmin)) rho[i] = r;    // a NaN goes on, to fix sph/tvf's non-finite stop
     else {
       rho[i] = rmin;
       nbounded++;

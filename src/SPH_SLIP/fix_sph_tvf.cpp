@@ -40,7 +40,7 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
-    staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dt_reference(0.25),
+    staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0), dt_reference(0.25),
     dt_factor(0.0), dt_acoustic(0.25), dt_viscous(0.125), restored(0), keep_boundary_rho(0),
     fresh(1), vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
@@ -68,6 +68,10 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       dt_viscous = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
       if (!(dt_viscous > 0.0))
         error->all(FLERR, "Fix sph/tvf: dt/viscous coefficient {} must be > 0", arg[iarg + 1]);
+      if (dt_viscous > 0.5 && comm->me == 0)
+        error->warning(FLERR, "Fix sph/tvf: dt/viscous {} is above 0.5, the largest coefficient "
+                       "measured stable (Taylor-Green at Re 1 blows up at 0.7; doc/integration)",
+                       arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(key, "dt/reference") == 0) {
       need(1);
@@ -218,6 +222,7 @@ void FixSPHTVF::init()
                        dt, dt_factor, dt_limits[0], dt_limits[1], dt_limits[2]);
     }
   }
+  dtref = dt_reference * pair->kernel.h / pair->eos.c;
   reset_dt();
   if (comm->me == 0 && dtb != dtf)
     utils::logmesg(lmp,
@@ -250,11 +255,11 @@ void FixSPHTVF::reset_dt()
   // dt_ref = C_ref h/c (METHOD's acoustic limit by default) they are those of
   // a step dt_ref, so that a larger step gives the same regularisation per
   // unit time (doc/integration.rst); at or below it, METHOD's exactly
-  // (LAMMPS' timestep command calls this before init() has found the pair)
+  // (dtref is set in init(): newer LAMMPS' timestep command calls this
+  // between runs, when the pair style may have been replaced)
   dtb = dtf;
   reset_every = reset_steps;
-  if (dt_reference > 0.0 && pair) {
-    const double dtref = dt_reference * pair->kernel.h / pair->eos.c;
+  if (dt_reference > 0.0 && dtref > 0.0) {
     if (dtv > dtref * (1.0 + 1e-12)) {
       dtb = 0.5 * dtref;
       const double steps = reset_steps * dtref / dtv;
@@ -335,6 +340,9 @@ void FixSPHTVF::initial_integrate(int /*vflag*/)
   // crash in its binning); the velocities may still be finite
   const double maxdrift = pair->kernel.cut;
   const double maxdrift2 = maxdrift * maxdrift;
+  // a timestep command before 'run N pre no' (no init(), and the 2021
+  // timestep command does not call reset_dt()) must not leave the old step
+  if (dtv != update->dt) reset_dt();
 
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -568,8 +576,8 @@ void FixSPHTVF::end_of_step()
     if (check_due((double) nb, b->warned_bounded))
       msgs.push_back(fmt::format(
           "Fix sph/tvf {}: step {}: {} boundary density value(s) of fix sph/slip {} raised to "
-          "{:.3g} rho0 since the last check: the extrapolated pressure pulls below "
-          "-{:.3g} rho0 c^2 (body force or body acceleration away from the fluid; see "
+          "{:.3g} rho0 since the last check: the extrapolated pressure falls below chi - "
+          "{:.3g} rho0 c^2 (body force or body acceleration away from the fluid; see "
           "doc/fix_sph_slip)",
           id, update->ntimestep, nb, b->id, FixSPHSlip::RHO_FLOOR, 1.0 - FixSPHSlip::RHO_FLOOR));
   }

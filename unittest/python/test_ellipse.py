@@ -171,8 +171,15 @@ def test_ellipse_in_shear_follows_jeffery(tmp_path):
 
 
 @pytest.mark.parametrize("force,message", [
-    ("1e30", "the body would move"),          # finite, but far beyond a step's reach
-    ("1e200", "the body state is not finite"),
+    # finite, but far beyond a step's reach
+    ("1e30", "ERROR: Fix rigid/ellipse body: step 1: the body would move"),
+    # 1e200 reached inf before 17 Dec 2026 only through the boundary density
+    # (the body's acceleration in the extrapolation drove it negative and the
+    # body atoms counted as fluid); bounded, it stays finite and stops as
+    # "would move". With 1e308 the acceleration overflows: the extrapolated
+    # boundary density is NaN, and the fluid's own check stops the run first
+    ("1e200", "ERROR: Fix rigid/ellipse body: step 1: the body would move"),
+    ("1e308", "has a non-finite velocity or density at step 1"),
 ])
 def test_runaway_body_stops_with_a_message_in_the_log(tmp_path, force, message):
     """An absurd external force on the ellipse (issue 13: 'force 1e308 0'
@@ -185,7 +192,7 @@ def test_runaway_body_stops_with_a_message_in_the_log(tmp_path, force, message):
                                      "body_opts": f"force {force} 0"}, np=2)
     assert "Lost atoms" not in str(err.value)
     log = (tmp_path / "log.lammps").read_text()
-    assert f"ERROR: Fix rigid/ellipse body: step 1: {message}" in log
+    assert message in log
     assert "the run is unstable" in log
 
 

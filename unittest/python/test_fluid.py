@@ -160,7 +160,7 @@ def test_taylor_green_is_step_independent_above_the_reference_step(tmp_path):
     assert "> dt/reference 0.000625: transport shift over 0.000625, density summation every 3 steps" in log
     assert abs(a80 / a25 - 1) < 0.02, (a25, a80)
     assert m80 / a25 - 1 > 0.10, (a25, m80)            # what dt/reference removes
-    assert r80 < 1.25 * r25, (r25, r80)
+    assert r80 < 1.25 * r25, (r25, r80)    # density no worse than 1.25x (measured 0.95x)
 
 
 def test_viscous_step_limit_on_taylor_green_re1(tmp_path):

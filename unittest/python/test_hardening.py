@@ -26,15 +26,15 @@ CASES = [
     ("pair_modify compute no\nrun 0", "Fix sph/tvf tvf: pair_modify compute no leaves it without forces"),
     (WALL + " velocity 1 0 1", "wall velocity z component 1 must be 0 in 2d"),
     # h = 0.05, support 0.15: d_E cannot be raised beyond the kernel's reach
-    (WALL + " guard 10\nrun 0", "guard 10 puts d_E at 0.5, beyond the kernel support 0.15 (guard <= 3)"),
+    (WALL + " guard 10\nrun 0", "Fix sph/slip w: guard 10 must be <= 3: d_E = g h = 0.5 is beyond"),
     (WALL + "\nfix w2 wall sph/slip plane 0 -0.5 0 0 1 0\nrun 0",
      "Fix sph/slip w: atoms of group wall are also in fix sph/slip w2"),
     # velocity set is in lattice units (dx = 0.05): 0.1 -> 0.005
     ("velocity wall set 0.1 0 0\n" + WALL + "\nrun 0",
-     "group wall atoms move 0.005 off the wall's velocity (0 0 0)"),
+     "group wall atoms move 0.005 off the wall's velocity 0 0 0; set"),
     # the ellipse of a band laid into the fluid, the fluid not cut out
     ("\n".join(BODY[:1] + BODY[2:] + BODY_FIX) + "\nrun 0",
-     "Fix rigid/ellipse b: 8 fluid atom(s) lie inside the declared ellipse a=0.15 b=0.1"),
+     "Fix rigid/ellipse b: 8 fluid atom(s) up to 0.0729 inside the ellipse a=0.15 b=0.1: delete"),
 ]
 
 

@@ -294,9 +294,9 @@ def test_guard_off_divides_by_nothing_and_the_health_check_stops_it(tmp_path):
     sph/tvf then stopped at the first non-finite velocity). d_E is now kept at
     1e-6 h even without a guard, so the run stays finite; what is wrong with it
     (a hydrostatic compression g d / c^2 = 0.25 at c = 10, measured 28.7%
-    density deviation at step 100, 237% by t = 1, guard 0.5 alike) is what the
-    health check reports: with 'check 100 0.03 error' the run stops there with
-    an ERROR naming the deviation, and no NaN reaches LAMMPS."""
+    density deviation at step 100; guard 0.5: 29.0%) is what the health check
+    reports: with 'check 100 0.03 error' the run stops there with an ERROR
+    naming the deviation, and no NaN reaches LAMMPS."""
     import subprocess
     from conftest import LMP
     deck = tmp_path / "in.crowd"
@@ -307,7 +307,28 @@ def test_guard_off_divides_by_nothing_and_the_health_check_stops_it(tmp_path):
     res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert res.returncode != 0
     assert "ERROR" in res.stdout and "step 100: the fluid density deviates" in res.stdout
-    assert "non-finite" not in res.stdout and "nan" not in res.stdout.lower().split("error")[0]
+    assert "non-finite" not in res.stdout
+    assert not re.search(r"\bnan\b", res.stdout, re.IGNORECASE)
+
+
+def test_the_guard_limits_the_crowding_at_the_wall(tmp_path):
+    """The same crowded wall (g = 25 toward it) to t = 1 with the health
+    check off, guard 0 (d_E floor 1e-6 h) against the default 0.5: the guard
+    keeps the largest density deviation of the fluid (sampled every 10 steps)
+    at 0.70 against 2.37 without it (measured 17 Dec 2026, a ratio of 0.30);
+    asserted: below half of the unguarded one, and the guard active."""
+    deck = tmp_path / "in.crowd"
+    deck.write_text(CROWD_DECK)
+    worst, guarded = {}, {}
+    for g in (0.0, 0.5):
+        wd = tmp_path / f"g{g:g}"
+        wd.mkdir()
+        run_lmp(deck, wd, {"N": 20, "fby": -25, "guard": g, "tend": 1.0, "common": COMMON,
+                           "fluid_opts": "check no"})
+        s = np.loadtxt(wd / "series.dat")     # t KE drho nguarded dE natoms
+        assert np.all(np.isfinite(s[:, :4]))   # (dE is inf while no particle is active)
+        worst[g], guarded[g] = s[:, 2].max(), s[:, 3].max()
+    assert guarded[0.5] > 0 and worst[0.5] < 0.5 * worst[0.0], (worst, guarded)
 
 
 def test_four_ranks_walls_split(tmp_path):
