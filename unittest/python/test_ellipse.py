@@ -1,6 +1,7 @@
 """fix rigid/ellipse: torques on a circular cylinder (a = b = R = 0.5)
 between walls at y = +-2.5 (d = 5 R), b/dx = 5."""
 import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -212,3 +213,27 @@ def test_unfix_and_define_again_between_runs(tmp_path):
         body[mode] = np.array([float(v) for v in out.split("BODY")[-1].split()[:6]])
     assert np.all(np.isfinite(body["body"]))
     assert np.abs(body["walls"] - body["none"]).max() <= 1e-14, body["walls"] - body["none"]
+
+
+@pytest.mark.parametrize("Le", [0.0, 1.0])
+def test_body_created_across_the_periodic_boundary(tmp_path, Le):
+    """The flagship scene with the ellipse centred on x = 0 (X0 = 0: half of
+    it across the periodic boundary when it is cut out; issue 13: 'particles
+    lie outside the declared ellipse') runs, with the lattice band (Le = 0)
+    and the fitted one (Le = 1): the same number of body atoms and the same
+    trajectory, shifted by 2 d, as the ellipse at X0 = 2 d, to 1e-10 over
+    2000 steps (the scene is periodic in x; the lattice is the same relative to
+    both centres; only the summation order may differ)."""
+    runs = {}
+    for X0 in (2.0, 0.0):
+        wd = tmp_path / f"X{X0:g}"
+        wd.mkdir()
+        out = run_lmp(FLAGSHIP, wd, {"common": COMMON, "X0": X0, "Le": Le, "tend": 0.25,
+                                     "traj": "traj.dat"})
+        runs[X0] = (_traj(wd / "traj.dat"), re.search(r"(\d+) atoms in group body", out).group(1))
+    (a, na), (b, nb) = runs[2.0], runs[0.0]
+    assert na == nb and a.shape == b.shape and a.shape[0] >= 5
+    assert np.abs((a[:, 1] - 2.0) - b[:, 1]).max() <= 1e-10 * 2.0
+    for col in range(2, 7):
+        scale = max(np.abs(a[:, col]).max(), 1e-12)
+        assert np.abs(a[:, col] - b[:, col]).max() <= 1e-10 * scale, col
