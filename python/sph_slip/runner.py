@@ -322,6 +322,35 @@ def _whole_turn_windows(t, theta, window, turn=math.pi):
     return tc[-2 * n - 1], tc[-n - 1], tc[-1]
 
 
+def _whole_period_windows(t, y, window, min_amplitude=0.01):
+    """For a body that swings (an oscillation of Y/d, e.g. rocking about an
+    orientation across the centreline): bounds (t0, t1, t2) of the last two
+    consecutive windows of the same whole number n of periods (upward
+    crossings of Y through its median over the last 2W; n the number nearest
+    to window, at least 1), ending at the last crossing. None when the swing
+    is smaller than min_amplitude (in d; then nothing swings), when there are
+    fewer than 2n + 1 crossings, when the periods of the last five differ
+    by more than 25% from their median, or when the last crossing is older
+    than 1.5 periods."""
+    import numpy as np
+    recent = t >= t[-1] - 2 * window
+    if not recent.any() or np.ptp(y[recent]) < 2 * min_amplitude:
+        return None
+    yc = y - np.median(y[recent])
+    up = np.flatnonzero((yc[:-1] < 0) & (yc[1:] >= 0))
+    tc = t[up + 1]
+    if len(tc) < 4:
+        return None
+    per = np.diff(tc[-6:])
+    period = np.median(per)
+    if not (period > 0) or np.abs(per / period - 1).max() > 0.25 or t[-1] - tc[-1] > 1.5 * period:
+        return None
+    n = max(1, int(round(window / period)))
+    if len(tc) < 2 * n + 1:
+        return None
+    return tc[-2 * n - 1], tc[-n - 1], tc[-1]
+
+
 def steady_state(traj, window, tol, omega_scale=1.0):
     """(steady, details) from traj.dat: steady when every statistic of
     :func:`window_stats` differs by less than tol between the windows
@@ -329,8 +358,10 @@ def steady_state(traj, window, tol, omega_scale=1.0):
     at least 5 samples per window). Y/d in units of d; omega_scale e.g.
     U0/a. A body that turns on (tumbling, rolling) is compared over two
     windows of the same whole number of half turns instead, ending at the
-    last crossing (:func:`_whole_turn_windows`): means over a part of a
-    period would differ between the windows with the phase alone."""
+    last crossing (:func:`_whole_turn_windows`), and one that swings back and
+    forth over two windows of the same whole number of periods of Y
+    (:func:`_whole_period_windows`): means over a part of a period would
+    differ between the windows with the phase alone."""
     import numpy as np
     d = np.loadtxt(traj, comments="#", ndmin=2)
     if d.shape[0] < 10:
@@ -341,6 +372,8 @@ def steady_state(traj, window, tol, omega_scale=1.0):
     w2 = t >= t[-1] - window
     w1 = (t >= t[-1] - 2 * window) & ~w2
     turns = _whole_turn_windows(t, d[:, 3], window)
+    if turns is None:
+        turns = _whole_period_windows(t, d[:, 2], window)
     if turns is not None:
         t0, t1, t2 = turns
         w1, w2 = (t >= t0) & (t < t1), (t >= t1) & (t < t2)

@@ -228,14 +228,59 @@ def test_steady_state_of_a_tumbling_body_uses_whole_turns(tmp_path):
     ok, diff = runner.steady_state(tmp_path / "ccw.dat", window=4.0, tol=0.005)
     assert ok and "windows" in diff, diff
     # an oscillation across a multiple of pi and a body that stopped turning
-    # at t = 15: time windows (no 'windows' key), whatever the result
+    # at t = 15: no whole half turns; Y still swings with period P, so the
+    # windows are whole periods of Y (_whole_period_windows), and with Y flat
+    # they are plain time windows (no 'windows' key)
     for name, th in (("osc.dat", np.pi + 0.5 * np.sin(2 * np.pi * t / P)),
                      ("stop.dat", np.where(t < 15, theta, np.interp(15, t, theta)))):
-        d = np.column_stack([t, t, Y, th, 0 * t, 0 * t, np.gradient(th, t), 0.1 + 0 * t,
+        for yname, y, periodic in (("swing", Y, True), ("flat", 0.3 + 0 * t, False)):
+            d = np.column_stack([t, t, y, th, 0 * t, 0 * t, np.gradient(th, t), 0.1 + 0 * t,
+                                 0.1 + 0 * t, 0 * t])
+            np.savetxt(tmp_path / name, d, header="time X/d Y/d theta U V Omega gl gu rep")
+            ok, diff = runner.steady_state(tmp_path / name, window=4.0, tol=0.005)
+            assert ("windows" in diff) == periodic, (name, yname, diff)
+            if periodic:
+                t0, t1, t2 = diff["windows"]
+                assert abs((t2 - t1) / P - round((t2 - t1) / P)) < 0.05, (name, diff)
+
+
+def test_steady_state_of_a_swinging_body_uses_whole_periods(tmp_path):
+    """A body that swings about the vertical across the centreline (the
+    L_e = 0.1 a flagship at b/dx 5, t > 100: Y/d +-0.12, theta between -17
+    and -163 deg, period 10-11): with window 8 (0.74 periods) plain time
+    windows differ with the phase alone (cos 2theta means by more than 0.1
+    here); two windows of one whole period each find it steady to the
+    sampling of the window bounds (each bound within one sample, 0.01, of a
+    crossing, in a window of 10.8; a statistic spanning 2, as cos 2theta
+    does, moves its mean by at most 2 x 2 x 0.01/10.8 = 3.7e-3);
+    a swing whose amplitude grows by 10% per period is not steady; Y with a
+    swing below 0.01 d is compared over time windows."""
+    t = np.linspace(0, 80, 8001)
+    P = 10.8
+    ph = 2 * np.pi * t / P
+    theta = -np.pi / 2 + 1.27 * np.sin(ph)
+    W = np.gradient(theta, t)
+
+    def write(name, y, th=theta):
+        d = np.column_stack([t, t, y, th, 0 * t, 0 * t, np.gradient(th, t), 0.1 + 0 * t,
                              0.1 + 0 * t, 0 * t])
         np.savetxt(tmp_path / name, d, header="time X/d Y/d theta U V Omega gl gu rep")
-        ok, diff = runner.steady_state(tmp_path / name, window=4.0, tol=0.005)
-        assert "windows" not in diff, (name, diff)
+        return tmp_path / name
+    Y = 0.12 * np.sin(ph + 0.4)
+    c = np.cos(2 * theta)
+    w1, w2 = (t >= 64) & (t < 72), t >= 72
+    assert abs(c[w1].mean() - c[w2].mean()) > 0.1
+    ok, diff = runner.steady_state(write("swing.dat", Y), window=8.0, tol=0.005)
+    assert ok and "windows" in diff, diff
+    assert max(v for k, v in diff.items() if k != "windows") < 3.7e-3, diff
+    t0, t1, t2 = diff["windows"]
+    assert abs((t1 - t0) / P - 1) < 0.01 and abs((t2 - t1) / P - 1) < 0.01
+    grow = np.exp(np.log(1.1) * t / P)
+    ok, diff = runner.steady_state(write("grow.dat", Y * grow, -np.pi / 2 + 0.1 * grow * np.sin(ph)),
+                                   window=8.0, tol=0.005)
+    assert not ok, diff
+    ok, diff = runner.steady_state(write("still.dat", 0.004 * np.sin(ph)), window=8.0, tol=0.005)
+    assert "windows" not in diff, diff
 
 
 def test_run_stops_at_steady_state_and_segments_equal_one_run(tmp_path):
