@@ -3,7 +3,7 @@
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
 
-pkgs=(g++ cmake make ccache rsync xz-utils dpkg-dev libopenmpi-dev openmpi-bin
+pkgs=(g++ cmake make ccache rsync xz-utils dpkg-dev git libopenmpi-dev openmpi-bin
       libgtest-dev python3 python3-numpy python3-scipy python3-matplotlib
       python3-mdanalysis python3-pytest python3-tqdm python3-mpi4py)
 missing=()
