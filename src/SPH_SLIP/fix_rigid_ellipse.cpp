@@ -44,8 +44,8 @@ static constexpr double RESTART_TAG = -7.25e301;
 FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), rho_s(-1.0), bodyforce(1), cm_given(-1.0), eps(1e-4), drep(-1.0),
     umax_given(-1.0), cm(0.0), repulsion_on(1), repulsion_active(0), wallsph_on(1),
-    wallsph_active(0), dtv(0.0), dtf(0.0),
-    body_set(0), nbody(0), start_checked(0), restored(0), fresh(1), torque_correction(1), tcorr(0.0), perimeter(0.0), pair(nullptr), body(nullptr), hub(nullptr),
+    wallsph_active(0), dtv(0.0), dtf(0.0), body_set(0), nbody(0), start_checked(0), restored(0),
+    torque_correction(1), tcorr(0.0), perimeter(0.0), pair(nullptr), body(nullptr), hub(nullptr),
     slipfix(nullptr)
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix rigid/ellipse requires a 2d simulation");
@@ -140,7 +140,6 @@ int FixRigidEllipse::setmask()
 
 void FixRigidEllipse::init()
 {
-  fresh = 1;
   hub = FixSPHTVF::find(lmp, "Fix rigid/ellipse");
   // one health-check setting for the package: fix sph/tvf's
   check_every = hub->check_interval();
@@ -395,10 +394,8 @@ void FixRigidEllipse::setup(int vflag)
   // after a restart keep the stored accelerations of the last step (the
   // setup force differs from it: velocities are at the full step now), as
   // fix sph/tvf does for the fluid, so the run continues as if uninterrupted
-  // (also for a 'run N pre no' continuation)
-  if (!restored && fresh) post_force(vflag);
+  if (!restored) post_force(vflag);
   restored = 0;
-  fresh = 0;
   place_particles();
 }
 

@@ -84,7 +84,6 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   int start_checked;        // the fluid-inside check of the first setup ran
   double cmd_state[3];      // xc, yc, theta as the command gave them
   int restored;             // state read from a restart file: keep acc/alpha at setup
-  int fresh;                // init() ran since the last setup (else 'run pre no': keep them)
   int torque_correction;    // remove the Laplacian-form torque eta * circulation
   double tcorr, perimeter;
   PairSPHTVF *pair;

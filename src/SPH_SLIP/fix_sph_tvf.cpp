@@ -42,7 +42,7 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
     staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0), dt_reference(0.25),
     dt_factor(0.0), dt_acoustic(0.25), dt_viscous(0.125), restored(0), keep_boundary_rho(0),
-    fresh(1), vaux_valid(0),
+    vaux_valid(0),
     check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
@@ -185,7 +185,6 @@ int FixSPHTVF::setmask()
 
 void FixSPHTVF::init()
 {
-  fresh = 1;
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix sph/tvf requires pair_style sph/tvf");
   // the fix integrates with the pair's forces, density rates and background
@@ -290,10 +289,10 @@ void FixSPHTVF::setup_pre_force(int /*vflag*/)
   // staged: the next continuity pass reads the boundary densities of the last
   // step's boundary update; the setup one below (at the current state, with
   // the body's current accelerations) would differ from them, so a restarted
-  // run (or a setup without init(), e.g. LAMMPS' setup_minimal) keeps them:
-  // saved here, put back in setup() after the setup force. Atoms are not
-  // reordered in between (exchange, sort and borders come before).
-  keep_boundary_rho = staged && (restored || !fresh);
+  // run keeps them: saved here, put back in setup() after the setup force.
+  // Atoms are not reordered in between (exchange, sort and borders come
+  // before). ('run N pre no' does no init() and no setup in LAMMPS 29 Sep 2021.)
+  keep_boundary_rho = staged && restored;
   boundary_rho.clear();
   if (keep_boundary_rho) boundary_rho.assign(rho, rho + nlocal);
   update_boundaries();
@@ -315,12 +314,9 @@ void FixSPHTVF::setup(int /*vflag*/)
     keep_boundary_rho = 0;
   }
   // a restart carries the accelerations of its last step: keep them so that
-  // the continued run is the uninterrupted one; so does 'run N pre no'
-  // (LAMMPS skips init() then: nothing was changed between the runs), whose
-  // setup force has full-step velocities where the stored one had half-step
-  if (!restored && fresh) save_kick();
+  // the continued run is the uninterrupted one
+  if (!restored) save_kick();
   restored = 0;
-  fresh = 0;
 }
 
 /* ----------------------------------------------------------------------

@@ -103,8 +103,6 @@ class FixSPHTVF : public Fix {
   int restored;      // kick[] came from a restart file: keep it at setup
   int keep_boundary_rho;             // setup: put back the last step's boundary densities
   std::vector<double> boundary_rho;  // (staged density; see setup_pre_force)
-  int fresh;         // init() ran since the last setup: a 'run ... pre no'
-                     // continuation has no init(), and keeps kick[] too
   int vaux_valid;    // vaux holds a transport velocity (not on a fresh start)
   std::vector<FixSPHSlip *> boundaries;
   int check_every;       // health check interval in steps (0: off)

@@ -27,7 +27,7 @@ using namespace LAMMPS_NS;
 /* ---------------------------------------------------------------------- */
 
 PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
-    Pair(lmp), bgforce(nullptr), eta(nullptr), nmax(0), rhosum(nullptr), comm_mode(0),
+    Pair(lmp), bgforce(nullptr), lever(nullptr), eta(nullptr), nmax(0), rhosum(nullptr), comm_mode(0),
     staged(0), fix_tvf(nullptr), adata(nullptr), acc(nullptr), gcache(nullptr), gcache_max(0),
     gcache_valid(0), gcache_use(0), gcache_step(-1), gcache_build(-1)
 {
@@ -49,6 +49,7 @@ PairSPHTVF::~PairSPHTVF()
     memory->destroy(eta);
   }
   memory->destroy(bgforce);
+  memory->destroy(lever);
   memory->destroy(rhosum);
   memory->destroy(adata);
   memory->destroy(acc);
@@ -72,8 +73,10 @@ void PairSPHTVF::grow(int n)
 {
   nmax = n;
   memory->destroy(bgforce);
+  memory->destroy(lever);
   memory->destroy(rhosum);
   memory->create(bgforce, nmax, 3, "sph/tvf:bgforce");
+  memory->create(lever, nmax, "sph/tvf:lever");
   memory->create(rhosum, nmax, "sph/tvf:rhosum");
   memory->destroy(adata);
   memory->destroy(acc);
@@ -286,9 +289,10 @@ template <int DIM> void PairSPHTVF::gather(int nall)
   for (bigint m = 0; m < (bigint) nall * L::ASIZE; m++) acc[m] = 0.0;
 }
 
-// add the accumulators to f and drho, and set the background force.
-// A boundary atom has no continuity equation; in 2D its DRHO slot carries
-// the lever torque, stored in the unused z of bgforce (reverse-communicated).
+// add the accumulators to f and drho, and set the background force and the
+// lever torque. A boundary atom has no continuity equation, so in 2D the
+// pair loop accumulates its lever torque in its DRHO slot (an accumulator of
+// the loop only); here it goes to lever[] (reverse-communicated).
 template <int DIM> void PairSPHTVF::scatter(int n)
 {
   using L = Layout<DIM>;
@@ -301,7 +305,8 @@ template <int DIM> void PairSPHTVF::scatter(int n)
       f[i][k] += a[L::F + k];
       bgforce[i][k] = a[L::FB + k];
     }
-    if (DIM == 2) bgforce[i][2] = fluid ? 0.0 : a[L::DRHO];
+    if (DIM == 2) bgforce[i][2] = 0.0;
+    lever[i] = (DIM == 2 && !fluid) ? a[L::DRHO] : 0.0;
     if (fluid || DIM == 3) drho[i] += a[L::DRHO];
   }
 }
@@ -661,11 +666,12 @@ int PairSPHTVF::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
   const int last = first + n;
-  if (comm_mode == 0) {
+  if (comm_mode == 0) {    // 3 values: bgforce x, y and z (3D) or the lever torque (2D)
+    const int dim3 = domain->dimension == 3;
     for (int i = first; i < last; i++) {
       buf[m++] = bgforce[i][0];
       buf[m++] = bgforce[i][1];
-      buf[m++] = bgforce[i][2];
+      buf[m++] = dim3 ? bgforce[i][2] : lever[i];
     }
   } else {
     for (int i = first; i < last; i++) buf[m++] = rhosum[i];
@@ -677,11 +683,12 @@ void PairSPHTVF::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
   if (comm_mode == 0) {
+    const int dim3 = domain->dimension == 3;
     for (int i = 0; i < n; i++) {
       const int j = list[i];
       bgforce[j][0] += buf[m++];
       bgforce[j][1] += buf[m++];
-      bgforce[j][2] += buf[m++];
+      (dim3 ? bgforce[j][2] : lever[j]) += buf[m++];
     }
   } else {
     for (int i = 0; i < n; i++) rhosum[list[i]] += buf[m++];
@@ -758,5 +765,5 @@ void *PairSPHTVF::extract(const char *name, int &dim)
 
 double PairSPHTVF::memory_usage()
 {
-  return (double) nmax * (Layout<3>::SIZE + Layout<3>::ASIZE + 4) * sizeof(double);
+  return (double) nmax * (Layout<3>::SIZE + Layout<3>::ASIZE + 5) * sizeof(double);
 }

@@ -74,6 +74,7 @@ class PairSPHTVF : public Pair {
   // contact pairs of the body group igroup this rank evaluated in the last compute
   bigint contacts(int igroup) const { return ncontact[igroup]; }
   double **bgforce;    // background-pressure force per atom (local+ghost)
+  double *lever;       // 2D lever torque of a boundary atom (local+ghost; see lever_torque)
 
   // 2D, boundary atom i: the torque of its pair forces taken at the pair
   // midpoints minus the torque they exert at x_i (sum of -(x_i - x_j) x F_ij / 2).
@@ -81,7 +82,7 @@ class PairSPHTVF : public Pair {
   // at the midpoint, as the traction across the surface between the atoms,
   // a free cylinder in shear turns at gamma/2 within 0.4% at R/dx = 5
   // (taken at x_i: 9% slow).
-  double lever_torque(int i) const { return bgforce[i][2]; }
+  double lever_torque(int i) const { return lever[i]; }
 
  protected:
   int kernel_type;
