@@ -55,3 +55,28 @@ def expect_error(lmp, setup, bad, expect):
     with pytest.raises(Exception) as err:
         lmp.command(lines[-1])
     assert expect in str(err.value), str(err.value)
+
+
+def cli_env():
+    """This process's environment without the MPI variables that mpi4py or
+    the LAMMPS module set (a child that inherits them fails at once)."""
+    from sph_slip import runner
+    return {k: v for k, v in os.environ.items() if not k.startswith(runner._MPI_ENV_PREFIXES)}
+
+
+def run_cli(*args, cwd=None, timeout=600):
+    """python3 -m sph_slip ARGS with this interpreter, output captured."""
+    import sys
+    return subprocess.run([sys.executable, "-m", "sph_slip", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, env=cli_env(), timeout=timeout)
+
+
+def one_line_error(r, *words):
+    """Exit code 2, no traceback, one line on stderr that names `words`."""
+    assert r.returncode == 2, (r.returncode, r.stdout[-1000:], r.stderr[-2000:])
+    assert "Traceback" not in r.stderr, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("ERROR: "), r.stderr
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    return lines[0]

@@ -13,24 +13,9 @@ import pytest
 from sph_slip import levels, runner
 
 
-def _env():
-    return {k: v for k, v in os.environ.items() if not k.startswith(runner._MPI_ENV_PREFIXES)}
-
-
-def cli(*args, cwd=None, timeout=600):
-    return subprocess.run([sys.executable, "-m", "sph_slip", *map(str, args)], cwd=cwd,
-                          capture_output=True, text=True, env=_env(), timeout=timeout)
-
-
-def one_line_error(r, *words):
-    """Exit code 2, no traceback, one line on stderr that names `words`."""
-    assert r.returncode == 2, (r.returncode, r.stdout[-1000:], r.stderr[-2000:])
-    assert "Traceback" not in r.stderr, r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ERROR: "), r.stderr
-    for w in words:
-        assert w in lines[0], (w, lines[0])
-    return lines[0]
+from conftest import cli_env as _env  # noqa: E402
+from conftest import one_line_error  # noqa: E402
+from conftest import run_cli as cli  # noqa: E402
 
 
 # -- 1. level / accuracy resolved once ------------------------------------

@@ -6,9 +6,6 @@ refuses what it cannot handle), variables the deck computes named as such,
 and level resolution that a second call cannot break."""
 import json
 import math
-import os
-import subprocess
-import sys
 import warnings
 
 import numpy as np
@@ -17,23 +14,7 @@ import pytest
 from sph_slip import analysis, cli, levels, runner, sweep
 
 
-def _env():
-    return {k: v for k, v in os.environ.items() if not k.startswith(runner._MPI_ENV_PREFIXES)}
-
-
-def run_cli(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "sph_slip", *map(str, args)],
-                          capture_output=True, text=True, env=_env(), timeout=timeout)
-
-
-def one_line_error(r, *words):
-    assert r.returncode == 2, (r.returncode, r.stdout[-1000:], r.stderr[-2000:])
-    assert "Traceback" not in r.stderr, r.stderr
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ERROR: "), r.stderr
-    for w in words:
-        assert w in lines[0], (w, lines[0])
-    return lines[0]
+from conftest import one_line_error, run_cli  # noqa: E402
 
 
 # -- level resolution: a second call is harmless ----------------------------
