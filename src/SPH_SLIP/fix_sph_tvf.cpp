@@ -40,10 +40,9 @@ enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
-    staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0), dt_reference(0.25),
-    dt_factor(0.0), dt_acoustic(0.25), dt_viscous(0.125), restored(0), keep_boundary_rho(0),
-    vaux_valid(0),
-    check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
+    staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0),
+    dt_reference(0.25), dt_factor(0.0), dt_acoustic(0.25), dt_viscous(0.125), restored(0),
+    keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
