@@ -169,13 +169,9 @@ void FixRigidEllipse::init()
         wallbits |= s->groupbit;
       }
     }
-    if (f != this && strcmp(f->style, "rigid/ellipse") == 0) {
-      int overlap = 0, any, *mask = atom->mask;
-      for (int k = 0; k < atom->nlocal; k++)
-        if ((mask[k] & groupbit) && (mask[k] & f->groupbit)) overlap = 1;
-      MPI_Allreduce(&overlap, &any, 1, MPI_INT, MPI_MAX, world);
-      if (any) error->all(FLERR, "Fix rigid/ellipse {}: group overlaps that of fix {}", id, f->id);
-    }
+    if (f != this && strcmp(f->style, "rigid/ellipse") == 0 &&
+        FixSPHTVF::groups_share_atoms(lmp, groupbit, f->groupbit))
+      error->all(FLERR, "Fix rigid/ellipse {}: group overlaps that of fix {}", id, f->id);
   }
   if (!has_slip)
     error->all(FLERR, "Fix rigid/ellipse {} needs a fix sph/slip on its group with 'surface {}'", id, id);

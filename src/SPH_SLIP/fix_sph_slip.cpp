@@ -159,12 +159,7 @@ void FixSPHSlip::init()
   if (!pair) error->all(FLERR, "Fix sph/slip requires pair_style sph/tvf");
 
   // the boundary group must not contain fluid atoms
-  int overlap = 0, *mask = atom->mask;
-  for (int i = 0; i < atom->nlocal; i++)
-    if ((mask[i] & groupbit) && (mask[i] & hub->groupbit)) overlap = 1;
-  int any;
-  MPI_Allreduce(&overlap, &any, 1, MPI_INT, MPI_MAX, world);
-  if (any)
+  if (FixSPHTVF::groups_share_atoms(lmp, groupbit, hub->groupbit))
     error->all(FLERR, "Fix sph/slip {}: group {} also has atoms of the fluid integrator fix sph/tvf {}",
                id, group->names[igroup], hub->id);
 
@@ -173,11 +168,7 @@ void FixSPHSlip::init()
   for (int i = 0; i < modify->nfix; i++) {
     Fix *f = modify->fix[i];
     if (f == this || strcmp(f->style, "sph/slip") != 0) continue;
-    int both = 0;
-    for (int k = 0; k < atom->nlocal; k++)
-      if ((mask[k] & groupbit) && (mask[k] & f->groupbit)) both = 1;
-    MPI_Allreduce(&both, &any, 1, MPI_INT, MPI_MAX, world);
-    if (any)
+    if (FixSPHTVF::groups_share_atoms(lmp, groupbit, f->groupbit))
       error->all(FLERR, "Fix sph/slip {}: atoms of group {} are also in fix sph/slip {} (group {})",
                  id, group->names[igroup], f->id, group->names[f->igroup]);
   }
@@ -206,6 +197,7 @@ void FixSPHSlip::init()
   // a moving wall's particles carry its velocity from the first force on
   if (moving) {
     double **v = atom->v;
+    int *mask = atom->mask;
     for (int i = 0; i < atom->nlocal; i++)
       if (mask[i] & groupbit) v[i][0] = vwall[0], v[i][1] = vwall[1], v[i][2] = vwall[2];
   }

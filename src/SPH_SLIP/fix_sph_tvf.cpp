@@ -175,6 +175,16 @@ FixSPHTVF *FixSPHTVF::find(LAMMPS *lmp, const std::string &who)
   return hub;
 }
 
+bool FixSPHTVF::groups_share_atoms(LAMMPS *lmp, int bits_a, int bits_b)
+{
+  int both = 0, any;
+  const int *mask = lmp->atom->mask;
+  for (int i = 0; i < lmp->atom->nlocal && !both; i++)
+    if ((mask[i] & bits_a) && (mask[i] & bits_b)) both = 1;
+  MPI_Allreduce(&both, &any, 1, MPI_INT, MPI_MAX, lmp->world);
+  return any != 0;
+}
+
 int FixSPHTVF::setmask()
 {
   return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE | (check_every > 0 ? END_OF_STEP : 0);

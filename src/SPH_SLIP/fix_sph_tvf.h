@@ -33,6 +33,8 @@ class FixSPHTVF : public Fix {
   // that need it in their init(); an error naming who asks if there is none
   // or more than one
   static FixSPHTVF *find(class LAMMPS *lmp, const std::string &who);
+  // whether any atom (on any rank) is in both groups given by their bits
+  static bool groups_share_atoms(class LAMMPS *lmp, int bits_a, int bits_b);
 
   FixSPHTVF(class LAMMPS *, int, char **);
   ~FixSPHTVF() override;
