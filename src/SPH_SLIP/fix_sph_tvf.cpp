@@ -30,24 +30,27 @@ using namespace FixConst;
 static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
-// default time-step coefficients: METHOD.md's. dt/acoustic 0.5 is stable
-// with a margin >= 3.2 on the flagship family; any dt/viscous above 0.125
-// fails the ellipse pressed onto a wall (doc/integration.rst, "Towards a
-// larger default step")
+// default time-step coefficients: METHOD.md's (doc/integration.rst,
+// "Towards a larger default step")
 static constexpr double DT_ACOUSTIC = 0.25;
 static constexpr double DT_VISCOUS = 0.125;
+// the reference step: METHOD.md's acoustic and viscous limits, so that a
+// run above METHOD.md's own step regularises as that step does
+static constexpr double DTREF_ACOUSTIC = 0.25;
+static constexpr double DTREF_VISCOUS = 0.125;
 
 /* ----------------------------------------------------------------------
    fix ID fluid sph/tvf [reset N] [bodyforce gx gy gz] [transport yes|no]
                         [dt/auto fraction] [check N limit warn|error | check no]
                         [density kicked|staged] [dt/acoustic C]
-                        [dt/reference C|none] [dt/viscous C]
+                        [dt/reference C|none] [dt/reference/viscous C|none]
+                        [dt/viscous C]
 ------------------------------------------------------------------------- */
 
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
     staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0),
-    dt_reference(0.25), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
+    dt_reference(DTREF_ACOUSTIC), dt_reference_visc(DTREF_VISCOUS), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
     keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
@@ -85,6 +88,16 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
         dt_reference = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
         if (!(dt_reference > 0.0))
           error->all(FLERR, "Fix sph/tvf: dt/reference {} must be none or a coefficient > 0",
+                     arg[iarg + 1]);
+      }
+      iarg += 2;
+    } else if (strcmp(key, "dt/reference/viscous") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "none") == 0) dt_reference_visc = 0.0;
+      else {
+        dt_reference_visc = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
+        if (!(dt_reference_visc > 0.0))
+          error->all(FLERR, "Fix sph/tvf: dt/reference/viscous {} must be none or a coefficient > 0",
                      arg[iarg + 1]);
       }
       iarg += 2;
@@ -236,7 +249,20 @@ void FixSPHTVF::init()
                        dt, dt_factor, dt_limits[0], dt_limits[1], dt_limits[2]);
     }
   }
-  dtref = dt_reference * pair->kernel.h / pair->eos.c;
+  // the smaller of the acoustic and the viscous reference (dt/reference
+  // none switches both off): where the viscous limit binds (Re 1, the
+  // study's b/dx 20) METHOD.md's step is the viscous one
+  {
+    const double h = pair->kernel.h;
+    const double nu = pair->max_viscosity() / pair->eos.rho0;
+    dtref = dt_reference * h / pair->eos.c;
+    dtref_viscous = 0;
+    if (dt_reference > 0.0 && dt_reference_visc > 0.0 && nu > 0.0 &&
+        dt_reference_visc * h * h / nu < dtref) {
+      dtref = dt_reference_visc * h * h / nu;
+      dtref_viscous = 1;
+    }
+  }
   reset_dt();
   if (comm->me == 0 && dtb != dtf) {
     const std::string shift =
@@ -244,8 +270,8 @@ void FixSPHTVF::init()
     const std::string summ = reset_steps > 0
         ? fmt::format("density summation every {} steps", reset_every)
         : std::string("no density summation (reset 0)");
-    utils::logmesg(lmp, "fix sph/tvf: timestep {:.6g} > dt/reference {:.6g}: {}{}\n", dtv,
-                   2.0 * dtb, shift, summ);
+    utils::logmesg(lmp, "fix sph/tvf: timestep {:.6g} > dt/reference{} {:.6g}: {}{}\n", dtv,
+                   dtref_viscous ? "/viscous" : "", 2.0 * dtb, shift, summ);
   }
 }
 

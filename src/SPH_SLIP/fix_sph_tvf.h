@@ -96,8 +96,10 @@ class FixSPHTVF : public Fix {
   double **kick;     // per atom: f/m (3), drho/dt, background acceleration (3)
   double dtv, dtf;
   double dtb;        // half of the step the background pressure acts over
-  double dtref;           // C_ref h/c (init)
-  double dt_reference;    // C_ref: shift and reset as for a step <= C_ref h/c (0: none)
+  double dtref;           // min(C_ref h/c, C_refv h^2/nu) (init)
+  double dt_reference;    // C_ref: shift and reset as for a step <= dtref (0: none)
+  double dt_reference_visc;  // C_refv (0: acoustic reference only)
+  int dtref_viscous;         // the viscous reference binds
   double dt_factor;  // > 0: automatic time step at this fraction of the limit
   double dt_acoustic;  // acoustic limit dt_acoustic * h / c
   double dt_viscous;   // viscous limit dt_viscous * h^2 / nu

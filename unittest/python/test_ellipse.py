@@ -233,3 +233,39 @@ def test_body_created_across_the_periodic_boundary(tmp_path, Le):
     for col in range(2, 7):
         scale = max(np.abs(a[:, col]).max(), 1e-12)
         assert np.abs(a[:, col] - b[:, col]).max() <= 1e-10 * scale, col
+
+
+def test_viscous_bound_step_is_step_independent_above_the_reference(tmp_path):
+    """Above the reference step the transport shift and the density reset
+    follow time, not steps. Where the viscous limit binds (here Re 1), the
+    reference is METHOD.md's viscous step 0.125 h^2/nu (dt/reference/viscous,
+    default 0.125): beta 1.1, slip 0.2 d on both walls, b/dx 5, from Y0 =
+    0.2 d. At t = 6, dt/viscous 0.25 (twice METHOD.md's step) with only the
+    acoustic reference (METHOD.md's step-tied shift and reset) moved Y/d by
+    8.9e-3 from METHOD.md's step, 13 times the 7e-4 by which a twin started
+    1e-6 d higher differs (measured 17 Dec 2026); with the viscous
+    reference it moved by 2e-4. Bound: twice the twin's difference (no run
+    can agree better than the twin), and the step-tied run outside it."""
+    base = {"common": COMMON, "beta": 1.1, "Lup": 0.2, "Llo": 0.2, "Re": 1, "X0": 2.0,
+            "Y0": 0.2, "theta0": 0.0, "tend": 6.0, "traj": "traj.dat"}
+    cases = {"method": {}, "twin": {"Y0": 0.200001},
+             "double": {"dtvisc": 0.25},
+             "tied": {"dtvisc": 0.25, "fluid_opts": "dt/reference/viscous none"}}
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(name):
+        wd = tmp_path / name
+        wd.mkdir()
+        run_lmp(FLAGSHIP, wd, dict(base, **cases[name]))
+        return _traj(wd / "traj.dat"), (wd / "log.lammps").read_text()
+
+    with ThreadPoolExecutor(2) as pool:
+        res = dict(zip(cases, pool.map(one, cases)))
+    assert "> dt/reference/viscous 0.0003125: transport shift over 0.0003125, " \
+           "density summation every 5 steps" in res["double"][1]
+    assert "> dt/reference" not in res["method"][1]
+    Y = {k: np.interp(6.0, tr[:, 0], tr[:, 2]) for k, (tr, _) in res.items()}
+    noise = abs(Y["twin"] - Y["method"])
+    assert noise > 0.0
+    assert abs(Y["double"] - Y["method"]) < 2 * noise, Y
+    assert abs(Y["tied"] - Y["method"]) > 2 * noise, Y

@@ -49,6 +49,7 @@ CASES = [
     ("fix t2 fluid sph/tvf density bogus", "density bogus must be kicked or staged"),
     ("fix t2 fluid sph/tvf dt/acoustic 0", "dt/acoustic coefficient 0 must be finite and > 0"),
     ("fix t2 fluid sph/tvf dt/reference 0", "dt/reference 0 must be none or a coefficient > 0"),
+    ("fix t2 fluid sph/tvf dt/reference/viscous -1", "dt/reference/viscous -1 must be none or a coefficient > 0"),
     ("fix t2 fluid sph/tvf dt/viscous -0.1", "dt/viscous coefficient -0.1 must be > 0"),
     ("fix t2 fluid sph/tvf dt/reference dt", "Expected floating point parameter instead of 'dt'"),
     ("fix t2 fluid sph/tvf dt/reference 1e400", "Fix sph/tvf: 1e400 is not a finite number"),
