@@ -30,10 +30,11 @@ using namespace FixConst;
 static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
-// default time-step coefficients: METHOD.md's (doc/integration.rst,
-// "Towards a larger default step")
-static constexpr double DT_ACOUSTIC = 0.25;
-static constexpr double DT_VISCOUS = 0.125;
+// default time-step coefficients: twice METHOD.md's 0.25 and 0.125 (margins
+// >= 3.2 and 1.4 on the flagship family; a body pressed onto a wall needs
+// METHOD.md's: doc/integration.rst, "The default step")
+static constexpr double DT_ACOUSTIC = 0.5;
+static constexpr double DT_VISCOUS = 0.25;
 // the reference step: METHOD.md's acoustic and viscous limits, so that a
 // run above METHOD.md's own step regularises as that step does
 static constexpr double DTREF_ACOUSTIC = 0.25;

@@ -32,7 +32,7 @@ def test_serial_equals_two_ranks(tmp_path):
     """The same deck on 1 and 2 MPI ranks: kinetic energy after 200 steps
     agrees to 1e-10 relative (only summation order differs)."""
     deck = EXAMPLES / "taylor_green" / "in.taylor_green"
-    vars_ = {"n": 50, "tend": 0.1, "out": "tg.dat"}  # dt = 5e-4: 200 steps
+    vars_ = {"n": 50, "tend": 0.2, "out": "tg.dat"}  # dt = 1e-3: 200 steps
     (tmp_path / "np1").mkdir()
     (tmp_path / "np2").mkdir()
     out1 = run_lmp(deck, tmp_path / "np1", vars_, np=1)
@@ -109,14 +109,16 @@ def test_sound_wave_time_step_convergence_is_second_order_with_staged_density(tm
     """Linear sound wave (amplitude 1e-3, eta = 1e-4, density staged) to
     t = 0.5 at dt/auto 1, 1/2 and 1/16: the error of the velocity field
     against dt/16 drops by more than 3.6 when dt is halved (second order:
-    4.05 measured; kicked: 2.5)."""
+    4.05 measured; kicked: 2.5). At METHOD.md's coefficient dt/acoustic
+    0.25, so that no step of the ladder is above the reference step."""
     err = {}
     ref = None
     for frac in (0.0625, 1.0, 0.5):
         d = tmp_path / f"f{frac:g}"
         d.mkdir()
         run_lmp(DECKS / "in.acoustic", d, {"amp": 1e-3, "eta": 1e-4, "tend": 0.5, "density": "staged",
-                                            "dtfrac": frac, "every": 100000, "state": "state"})
+                                            "dtfrac": frac, "every": 100000, "state": "state",
+                                            "fluid_opts": "dt/acoustic 0.25"})
         s = _state(d / "state")
         if ref is None:
             ref = s

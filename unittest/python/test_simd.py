@@ -129,9 +129,9 @@ def test_slip_channel_reproduces_scalar(tmp_path, channel_ref, variant, sum, ker
     assert_same(ref, got, range(2, 6), f"channel {kernel} {variant}", sum)
 
 
-# the flagship deck at b/dx 5, Re 10 (dt = 1.25e-4 from dt/auto): 1000 steps,
+# the flagship deck at b/dx 5, Re 10 (dt = 2.5e-4 from dt/auto): 1000 steps,
 # the body's state every 100
-FLAGSHIP_VARS = {"common": ELLIPSE_COMMON, "res": 5, "Re": 10, "beta": 1.4, "tend": 0.125,
+FLAGSHIP_VARS = {"common": ELLIPSE_COMMON, "res": 5, "Re": 10, "beta": 1.4, "tend": 0.25,
                  "traj": "traj.dat"}
 
 

@@ -294,11 +294,14 @@ def test_guard_off_divides_by_nothing_and_the_health_check_stops_it(tmp_path):
     (a hydrostatic compression g d / c^2 = 0.25 at c = 10, measured 28.7%
     density deviation at step 100; guard 0.5: 29.0%) is what the health check
     reports: with 'check 100 0.03 error' the run stops there with an ERROR
-    naming the deviation, and no NaN reaches LAMMPS."""
+    naming the deviation, and no NaN reaches LAMMPS. At METHOD.md's step
+    (dtac 0.25, dtvisc 0.125): at the default's twice that step the guard-off
+    run stops at the drift check at t = 0.2 instead, before step 100."""
     from sph_slip import launch
     deck = tmp_path / "in.crowd"
     deck.write_text(CROWD_DECK)
     res = launch.run(deck, tmp_path, dict(N=20, fby=-25, guard=0, tend="1.0", common=COMMON,
+                                          dtac=0.25, dtvisc=0.125,
                                           fluid_opts="check 100 0.03 error"),
                      log="none", timeout=600)
     assert res.rc != 0
@@ -312,7 +315,10 @@ def test_the_guard_limits_the_crowding_at_the_wall(tmp_path):
     check off, guard 0 (d_E floor 1e-6 h) against the default 0.5: the guard
     keeps the largest density deviation of the fluid (sampled every 10 steps)
     at 0.70 against 2.37 without it (measured 17 Dec 2026, a ratio of 0.30);
-    asserted: below half of the unguarded one, and the guard active."""
+    asserted: below half of the unguarded one, and the guard active. At
+    METHOD.md's step (dtac 0.25, dtvisc 0.125), where it was measured: at
+    the default's twice that step guard 0 stops at the drift check by
+    t = 0.2 (the guarded run: 0.61, doc/integration.rst)."""
     deck = tmp_path / "in.crowd"
     deck.write_text(CROWD_DECK)
     worst, guarded = {}, {}
@@ -320,7 +326,7 @@ def test_the_guard_limits_the_crowding_at_the_wall(tmp_path):
         wd = tmp_path / f"g{g:g}"
         wd.mkdir()
         run_lmp(deck, wd, {"N": 20, "fby": -25, "guard": g, "tend": 1.0, "common": COMMON,
-                           "fluid_opts": "check no"})
+                           "dtac": 0.25, "dtvisc": 0.125, "fluid_opts": "check no"})
         s = np.loadtxt(wd / "series.dat")     # t KE drho nguarded dE natoms
         assert np.all(np.isfinite(s[:, :4]))   # (dE is inf while no particle is active)
         worst[g], guarded[g] = s[:, 2].max(), s[:, 3].max()
