@@ -67,18 +67,51 @@ def test_jeffery_period(a, b, gamma):
 
 # ---------------------------------------------------------------- Poiseuille
 
-@pytest.mark.parametrize("Llo,Lup", [(0.0, 0.0), (0.0, 0.5), (0.2, 0.3), (0.0, math.inf),
-                                     (math.inf, 0.1), (2.0, 0.0)])
+SLIP_CASES = [(0.0, 0.0), (0.0, 0.5), (0.2, 0.3), (0.0, math.inf), (math.inf, 0.1), (2.0, 0.0)]
+
+
+@pytest.mark.parametrize("Llo,Lup", SLIP_CASES)
+def test_poiseuille_profile_solves_the_slip_problem(Llo, Lup):
+    """The problem itself, not the formula: nu u'' = -fb in -d < y < d,
+    Navier slip u = Llo u' at y = -d and u = -Lup u' at y = +d (u' = 0 on a
+    free-slip wall, L = inf), with the derivatives taken by central
+    differences of poiseuille_slip. Those are exact on a quadratic, so the
+    tolerance is rounding: eps |u| / e for u' (e = 1e-4 d: 1e-12 |u|/d,
+    asserted 1e-9) and eps |u| / e^2 for u'' (e = 1e-2 d: 1e-12, asserted
+    1e-9 of fb/nu). The two conditions and the equation fix u."""
+    d, fb, nu = 0.7, 3.0, 0.4
+    u = lambda y: analytic.poiseuille_slip(y, d, fb, nu, Llo, Lup)  # noqa: E731
+    umax = np.abs(u(np.linspace(-d, d, 41))).max()
+    e1, e2 = 1e-4 * d, 1e-2 * d
+    y = np.linspace(-0.9 * d, 0.9 * d, 19)
+    upp = (u(y + e2) - 2 * u(y) + u(y - e2)) / (e2 * e2)
+    assert np.abs(nu * upp + fb).max() <= 1e-9 * fb
+    # one-sided at the walls would lose accuracy; the profile is a polynomial
+    # defined beyond them, so central differences at y = -d, +d are exact too
+    du_lo = (u(-d + e1) - u(-d - e1)) / (2 * e1)
+    du_up = (u(d + e1) - u(d - e1)) / (2 * e1)
+    tol = 1e-9 * umax / d
+    if math.isinf(Llo):
+        assert abs(du_lo) <= tol
+    else:
+        assert abs(float(u(-d)) - Llo * du_lo) <= tol * max(1.0, Llo)
+    if math.isinf(Lup):
+        assert abs(du_up) <= tol
+    else:
+        assert abs(float(u(d)) + Lup * du_up) <= tol * max(1.0, Lup)
+
+
+@pytest.mark.parametrize("Llo,Lup", SLIP_CASES)
 def test_poiseuille_coefficients_are_the_profile(Llo, Lup):
-    """u = A + B s + C s^2 (s = y + d) is poiseuille_slip at every y;
-    C = -fb / (2 nu) (the body force balances the viscous term)."""
+    """u = A + B s + C s^2 (s = y + d): the coefficients are those of the
+    quadratic fitted through the profile (checked above against the slip
+    problem), to rounding (1e-12 of the largest coefficient)."""
     d, fb, nu = 0.7, 3.0, 0.4
     A, B, C = analytic.poiseuille_slip_coefficients(d, fb, nu, Llo, Lup)
     y = np.linspace(-d, d, 41)
-    s = y + d
-    u = analytic.poiseuille_slip(y, d, fb, nu, Llo, Lup)
-    assert np.abs(A + B * s + C * s * s - u).max() <= 1e-13 * np.abs(u).max()
-    assert C == -fb / (2 * nu)
+    fit = np.polyfit(y + d, analytic.poiseuille_slip(y, d, fb, nu, Llo, Lup), 2)   # C, B, A
+    scale = max(abs(A), abs(B) * d, abs(C) * d * d)
+    assert np.abs(np.array([C * d * d, B * d, A]) - fit * [d * d, d, 1.0]).max() <= 1e-12 * scale
 
 
 def test_no_slip_profile_of_the_peer_benchmark():
@@ -89,23 +122,50 @@ def test_no_slip_profile_of_the_peer_benchmark():
 
 # ---------------------------------------------------------------- kernels
 
-def quintic_written_out(r, h):
-    """Morris, Fox & Zhu (1997), J. Comput. Phys. 136, 214: the quintic
-    spline in 2D, 7/(478 pi h^2) times the sum of the terms that are positive."""
-    q = r / h
-    w = 0.0
-    for c, k in ((1.0, 3.0), (-6.0, 2.0), (15.0, 1.0)):
-        if q < k:
-            w += c * (k - q) ** 5
-    return 7.0 / (478.0 * math.pi * h * h) * w
+# The shapes of the kernels as published, without their constants: the
+# normalisation is what makes the 2D integral of W one, computed here by
+# quadrature (not copied from kernels.py).
+# quintic: Morris, Fox & Zhu (1997), J. Comput. Phys. 136, 214, support 3h;
+# Wendland C2 and C4 (Wendland 1995, in the form of Dehnen & Aly 2012,
+# MNRAS 425, 1068), support 2h.
+SHAPES = {
+    "quintic": (lambda q: sum(c * max(k - q, 0.0) ** 5
+                              for c, k in ((1.0, 3.0), (-6.0, 2.0), (15.0, 1.0))), 3.0),
+    "wendland/c2": (lambda q: max(1 - q / 2, 0.0) ** 4 * (2 * q + 1), 2.0),
+    "wendland/c4": (lambda q: max(1 - q / 2, 0.0) ** 6 * (35 / 12 * q * q + 3 * q + 1), 2.0),
+}
 
 
-def test_quintic_values_written_out():
-    h = 0.37
-    for q in (0.0, 0.3, 1.0, 1.5, 2.0, 2.7, 3.0, 3.2):
-        assert kernels.quintic(q * h, h) == pytest.approx(quintic_written_out(q * h, h),
-                                                          rel=1e-14, abs=1e-300)
-    assert kernels.quintic(0.0, 1.0) == pytest.approx(7 / (478 * math.pi) * 66, rel=1e-15)
+def normalisation_2d(shape, support):
+    """1 / int_0^support shape(q) 2 pi q dq (quad, relative error 1e-13)."""
+    breaks = [1.0, 2.0] if support > 2 else [1.0]
+    return 1.0 / quad(lambda q: shape(q) * 2 * math.pi * q, 0.0, support, points=breaks,
+                      epsabs=0, epsrel=1e-13)[0]
+
+
+@pytest.mark.parametrize("name", list(SHAPES))
+def test_kernel_values_are_the_published_shape_normalised(name):
+    """W(r, h) = norm / h^2 * shape(r / h), norm from the integral; the
+    tolerance is quad's 1e-13 plus rounding (asserted 1e-12, and 1e-12 of
+    the peak near the edge of the support, where r / h rounds)."""
+    W, _, support = kernels.KERNELS[name]
+    shape, published_support = SHAPES[name]
+    assert support == published_support
+    norm = normalisation_2d(shape, support)
+    for h in (0.37, 1.0):
+        for q in (0.0, 0.3, 1.0, 1.5, 2.0, 2.7, 3.0, 3.2):
+            assert float(W(q * h, h)) == pytest.approx(norm / (h * h) * shape(q),
+                                                       rel=1e-12, abs=1e-12 * norm / (h * h))
+
+
+@pytest.mark.parametrize("name", list(kernels.KERNELS))
+def test_kernels_integrate_to_one_in_2d(name):
+    """int W(r, h) 2 pi r dr = 1 over the support, for two h (quad to 1e-13)."""
+    W, _, support = kernels.KERNELS[name]
+    for h in (0.37, 1.3):
+        total = quad(lambda r: float(W(r, h)) * 2 * math.pi * r, 0.0, support * h,
+                     points=[h, 2 * h] if support > 2 else [h], epsabs=0, epsrel=1e-13)[0]
+        assert total == pytest.approx(1.0, rel=1e-12)
 
 
 @pytest.mark.parametrize("name", list(kernels.KERNELS))
