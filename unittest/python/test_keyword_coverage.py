@@ -518,7 +518,6 @@ ERROR_CASES = [
     (SETUP, "fix w wall sph/slip surface tvf velocity 1 0 0", "velocity is for plane walls"),
     # fix sph/slip: an empty group
     (SETUP, "group none empty\nfix w none sph/slip plane 0 -0.5 0 0 1 0\nrun 0", "Fix sph/slip w: group none is empty"),
-    # fix rigid/ellipse: an empty group
     # fix sph/slip without pair_style sph/tvf (defined before fix sph/tvf, so
     # that its init runs first)
     (SETUP, "unfix tvf\npair_style zero 0.15\npair_coeff * *\nfix w wall sph/slip plane 0 -0.5 0 0 1 0\n"
@@ -532,6 +531,7 @@ ERROR_CASES = [
     # fix rigid/ellipse: a body overlapping another body
     (SETUP, BAND + "fix b band rigid/ellipse 0.15 0.1 0.25 0.2 0 umax 1\nfix s band sph/slip surface b\n"
      "fix b2 band rigid/ellipse 0.15 0.1 0.25 0.2 0 umax 1\nrun 0", "Fix rigid/ellipse b: group overlaps that of fix b2"),
+    # fix rigid/ellipse: an empty group
     (SETUP, "group none empty\nfix b none rigid/ellipse 0.1 0.1 0.25 0 0\n"
      "fix s none sph/slip surface b\nrun 0", "Fix rigid/ellipse b: group none is empty"),
 ]
