@@ -149,11 +149,26 @@ def test_relative_deck_is_taken_from_the_callers_directory(deck, tmp_path, monke
 
 
 def test_lmp_path_order(monkeypatch, tmp_path):
+    """The argument, $SPH_SLIP_LMP, ROOT/build/lammps-build/lmp, lmp on
+    PATH, the bare name: each step seen on its own, in a fake ROOT and a
+    PATH of one directory made here."""
+    root, bindir = tmp_path / "root", tmp_path / "bin"
+    built = root / "build" / "lammps-build" / "lmp"
+    built.parent.mkdir(parents=True)
+    bindir.mkdir()
+    monkeypatch.setattr(launch, "ROOT", root)
+    monkeypatch.setenv("PATH", str(bindir))
     monkeypatch.setenv("SPH_SLIP_LMP", "/some/lmp")
-    assert launch.lmp_path() == "/some/lmp" and launch.lmp_path("/other/lmp") == "/other/lmp"
+    assert launch.lmp_path("/other/lmp") == "/other/lmp"
+    assert launch.lmp_path() == "/some/lmp"
     monkeypatch.delenv("SPH_SLIP_LMP")
-    built = launch.ROOT / "build" / "lammps-build" / "lmp"
-    assert launch.lmp_path() == (str(built) if built.is_file() else (shutil.which("lmp") or "lmp"))
+    assert launch.lmp_path() == "lmp"                     # nothing anywhere
+    on_path = bindir / "lmp"
+    on_path.write_text("#!/bin/sh\n")
+    on_path.chmod(0o755)
+    assert launch.lmp_path() == str(on_path)
+    built.write_text("#!/bin/sh\n")
+    assert launch.lmp_path() == str(built)                # the build before PATH
 
 
 def test_clean_env_and_fmt():
