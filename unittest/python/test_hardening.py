@@ -2,12 +2,12 @@
 nonsense now stops with an ERROR that names the style, the fix and the value;
 a legitimate input that was refused (a body across a periodic boundary) runs.
 Real LAMMPS through the Python module."""
-import math
 
 import numpy as np
 import pytest
 
 from conftest import expect_error
+from sph_slip import launch, runner
 from test_slip_errors import SETUP
 
 WALL = "fix w wall sph/slip plane 0 -0.5 0 0 1 0"
@@ -126,8 +126,7 @@ def test_body_across_the_periodic_boundary(lammps_module):
     Y1 = lmp.extract_fix("b", 0, 1, 1)
     assert np.abs(np.hypot(p1[:, 0] - X1, p1[:, 1] - Y1) - r0).max() < 1e-12
 
-    from lammps import lammps
-    ref = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    ref = launch.instance()
     try:
         ref.commands_list(_ring_deck(0.25) + ["run 0", "run 100"])   # the same two setups
         Xr, Yr = ref.extract_fix("b", 0, 1, 0), ref.extract_fix("b", 0, 1, 1)
@@ -142,17 +141,16 @@ def test_restart_with_other_axes_refused_other_centre_named(tmp_path):
     atoms were placed for the restart's); with another centre and angle: the
     restart's body continues and the log says the command's are not used (a
     line, not a WARNING: every restarted body has moved from its start)."""
-    from lammps import lammps
     rst = tmp_path / "body.rst"
     deck = _ring_deck(0.25)
-    lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    lmp = launch.instance()
     lmp.commands_list(deck + ["run 20", f"write_restart {rst}"])
     X = lmp.extract_fix("b", 0, 1, 0)
     lmp.close()
     after = [c for c in deck[deck.index("pair_coeff * * 1.0"):]]
 
     def reread(body_line, log):
-        l = lammps(cmdargs=["-log", str(log), "-screen", "none", "-nocite"])
+        l = launch.instance(log=log)
         cmds = [f"read_restart {rst}"] + [body_line if c.startswith("fix b ") else c for c in after]
         return l, cmds
 
@@ -183,9 +181,8 @@ def test_boundary_density_is_bounded_and_reported(tmp_path):
     volume changed sign and it counted as fluid). Now every boundary density is >= 0.5 rho0, the
     bounded ones are reported by the health check, and no wall atom's role
     changes: the wall atoms still get no continuity rate (drho = 0)."""
-    from lammps import lammps
     log = tmp_path / "log.lammps"
-    lmp = lammps(cmdargs=["-log", str(log), "-screen", "none", "-nocite"])
+    lmp = launch.instance(log=log)
     try:
         setup = [c if not c.startswith("fix tvf") else
                  "fix tvf fluid sph/tvf bodyforce 0 2000 0 check 1 0.03 warn density kicked"
@@ -201,5 +198,5 @@ def test_boundary_density_is_bounded_and_reported(tmp_path):
     assert np.all(drho[wall] == 0.0)
     text = log.read_text()
     assert "boundary density value(s) of fix sph/slip w raised to 0.5 rho0" in text
-    from sph_slip.runner import parse_health
-    assert [f["kind"] for f in parse_health(text)].count("boundary density") == 1
+    # the health check of a run's log, as the runner reads it into result.json
+    assert [f["kind"] for f in runner.health_findings(log)].count("boundary density") == 1
