@@ -26,29 +26,36 @@ Cache (``cache=True``): the run directory ``cwd`` receives ``launch.json``
 (written atomically once lmp has ended) with the format name
 (:data:`FORMAT`), the command, the variables, the sha256 of the files the
 run reads (:func:`deck_files`: the deck, every variable value that names
-an existing file outside the run directory, every ``include`` of the deck
-whose path is known, and ``files``), the return code, the wall time, the
-CPU time (user + system of the finished children of this process over the
-run: the run's own when runs are sequential), the start time and the load
-average then; ``launch.stdout`` and ``launch.stderr`` hold the output. The
-key is the sha256 of the command, those hashes, the size and modification
-time of the lmp executable and of the liblammps beside it (a rebuild runs
-again) and the environment the caller passed (``env``; os.environ itself is
-not keyed). A later :func:`run` with the same key returns the stored
-:class:`Run` (``cached`` True) without running lmp; a changed command,
-variable, deck file or binary runs again. A stored failure is reused only
-with ``cache_failures=True``, and never a timeout or a run interrupted by
+an existing file outside the run directory, every ``include`` of the deck,
+those in the branches of an ``if`` too, and ``files``), the return code,
+the wall time, the CPU time (user + system of the finished children of
+this process over the run: the run's own when runs are sequential), the
+start time and the load average then; ``launch.stdout`` and
+``launch.stderr`` hold the output. The key is the sha256 of the command,
+those hashes, the size and modification time of the lmp executable and of
+the liblammps beside it (a rebuild runs again) and the environment the
+caller passed (``env``; os.environ itself is not keyed). A later
+:func:`run` with the same key returns the stored :class:`Run` (``cached``
+True) without running lmp; a changed command, variable, deck file or
+binary runs again. A stored failure is reused only with
+``cache_failures=True``, and never a timeout or a run interrupted by
 SIGINT or SIGTERM; ``force=True`` always runs. Any run, cached or not,
-removes the directory's old record first. Not keyed: files the deck reads
-inside the run directory, includes whose path the key cannot resolve (in an
-``if`` or from a variable that was not passed), and environment variables a
-deck reads with getenv. One process per run directory: two at once are not
-locked against each other. :func:`lookup` returns the cached run of a call
-without running anything (None where :func:`run` would run).
+removes the directory's old record first. An include whose path names a
+variable that is neither passed nor an ``index`` variable of the decks
+(one set by ``variable NAME string`` in the deck, say) cannot be keyed:
+:func:`run` with cache=True refuses it (:class:`CacheError`) instead of
+caching a run whose input it cannot see. Not keyed: files the deck reads
+inside the run directory and environment variables a deck reads with
+getenv. :func:`lookup` returns the cached run of a call without running
+anything (None where :func:`run` would run).
+
+One process per run directory: two at once are not locked against each
+other.
 
 In-process runs of the LAMMPS Python module: the flagship's case runner
-(:mod:`sph_slip.runner`, with its own result.json), and :func:`instance`,
-the plain instance of the tests.
+(:mod:`sph_slip.runner`, whose record is result.json; its docstring says
+why that is a second record and what it shares with this one), and
+:func:`instance`, the plain instance of the tests.
 """
 from dataclasses import dataclass, field
 import datetime
@@ -74,7 +81,12 @@ INTERRUPTED = (-signal.SIGINT, -signal.SIGTERM)
 
 
 class LaunchError(RuntimeError):
-    """lmp ended with a non-zero return code (Run.check)."""
+    """lmp ended with a non-zero return code (Run.check); the base of the
+    module's other refusals."""
+
+
+class CacheError(LaunchError):
+    """A cached run whose inputs the key cannot follow (deck_files)."""
 
 
 def lmp_path(lmp=None):
@@ -171,8 +183,62 @@ def sha256(path):
     return h.hexdigest()
 
 
-_INCLUDE = re.compile(r"^[ \t]*include\s+(\S+)", re.M)
+def strip_comments(text):
+    """A LAMMPS input without its comments (a # outside quotes ends a line)
+    and with its continuation lines (ending in &) joined."""
+    out, quote, i = [], None, 0
+    while i < len(text):
+        if text.startswith('"""', i) and quote in (None, '"""'):
+            quote = None if quote else '"""'
+            out.append('"""')
+            i += 3
+            continue
+        ch = text[i]
+        if ch == "\n" and quote != '"""':
+            quote = None
+        elif quote is None and ch in "\"'":
+            quote = ch
+        elif quote == ch:
+            quote = None
+        elif quote is None and ch == "#":
+            j = text.find("\n", i)
+            i = len(text) if j < 0 else j
+            continue
+        out.append(ch)
+        i += 1
+    return re.sub(r"&[ \t]*\n", " ", "".join(out))
+
+
+# `variable NAME index ...` / `include PATH` at the start of a command or of
+# a quoted command (the branches of an if: if "..." then "include a.lmp")
+INDEX_VAR = re.compile(r"""(?:^|["'])[ \t]*variable\s+(\w+)\s+index\s+("[^"]*"|'[^']*'|\S+)""", re.M)
+INCLUDE = re.compile(r"""(?:^|["'])[ \t]*include\s+([^\s"']+)""", re.M)
 _REF = re.compile(r"\$\{(\w+)\}|\$(\w)")
+
+
+def index_defaults(text):
+    """{name: value} of the ``variable NAME index VALUE`` commands of a deck's
+    text (comments stripped), the first of each name (what -var overrides)."""
+    out = {}
+    for name, value in INDEX_VAR.findall(text):
+        out.setdefault(name, value.strip("\"'"))
+    return out
+
+
+def includes(text, values):
+    """The include commands of a deck's text (comments stripped), those in
+    the branches of an ``if`` too, as a list of (argument, path): path the
+    argument with ${NAME} / $N substituted from `values`, or None when it
+    names a variable that `values` lacks. Shared by the cache key
+    (:func:`deck_files`) and the runner's check of parameter names
+    (sph_slip.runner.deck_variables)."""
+    out = []
+    for arg in INCLUDE.findall(text):
+        refs = [a or b for a, b in _REF.findall(arg)]
+        path = None if any(r not in values for r in refs) else \
+            _REF.sub(lambda m: str(values[m.group(1) or m.group(2)]), arg)
+        out.append((arg, path))
+    return out
 
 
 def deck_files(deck, cwd=".", variables=None, files=()):
@@ -180,13 +246,18 @@ def deck_files(deck, cwd=".", variables=None, files=()):
     values that name existing files outside the run directory cwd
     (relative paths taken from cwd, as lmp sees them; a file inside cwd is
     taken as an output of the run, e.g. out=profile.dump, and left out:
-    name an input there in `files`), the deck's include files whose path
-    is known (after substituting `variables`; followed recursively) and
-    `files`. Files the deck reads otherwise (read_restart, read_data, ...)
-    count only when named in `files` or by a variable."""
+    name an input there in `files`), the deck's include files (at the start
+    of a line and in the branches of an ``if``, every branch's; the path
+    substituted from `variables`, else from the decks' own ``variable NAME
+    index`` defaults; followed recursively) and `files`. Files the deck
+    reads otherwise (read_restart, read_data, ...) count only when named in
+    `files` or by a variable. CacheError when an include's path names a
+    variable that is neither passed nor an index variable of the decks
+    read (a string or equal variable, say): the key cannot follow it."""
     cwd = pathlib.Path(cwd)
     inside = cwd.resolve()
     variables = {str(k): fmt(v) for k, v in (variables or {}).items()}
+    values = dict(variables)               # -var wins over the decks' index defaults
     out, todo = {}, [pathlib.Path(os.path.abspath(deck))] + [pathlib.Path(os.path.abspath(f))
                                                              for f in files]
     for v in variables.values():
@@ -203,14 +274,19 @@ def deck_files(deck, cwd=".", variables=None, files=()):
             continue
         out[str(p)] = sha256(p)
         try:
-            text = p.read_text()
+            text = strip_comments(p.read_text())
         except (OSError, UnicodeDecodeError):
             continue
-        for inc in _INCLUDE.findall(text):
-            refs = [a or b for a, b in _REF.findall(inc)]
-            if all(r in variables for r in refs):
-                todo.append(pathlib.Path(_REF.sub(lambda m: variables[m.group(1) or m.group(2)],
-                                                  inc)))
+        for k, v in index_defaults(text).items():
+            values.setdefault(k, v)
+        for arg, inc in includes(text, values):
+            if inc is None:
+                missing = sorted({a or b for a, b in _REF.findall(arg)} - set(values))
+                raise CacheError(
+                    f"{p}: cannot key `include {arg}` for the cache: "
+                    f"{', '.join(missing)} is neither passed (variables) nor an index variable "
+                    f"of the deck; pass it, or run without cache")
+            todo.append(pathlib.Path(inc))
     return out
 
 
@@ -310,6 +386,14 @@ def run(deck, cwd=".", variables=None, np=1, timeout=None, lmp=None, log="log.la
     cache; check=True raises LaunchError when rc != 0."""
     cwd = pathlib.Path(cwd)
     cwd.mkdir(parents=True, exist_ok=True)
+    res = _run_locked(deck, cwd, variables, np, timeout, lmp, log, screen, echo, args,
+                      mpi_args, env, cache, cache_failures, force, files)
+    return res.check() if check else res
+
+
+def _run_locked(deck, cwd, variables, np, timeout, lmp, log, screen, echo, args, mpi_args,
+                env, cache, cache_failures, force, files):
+    """run() in an existing directory."""
     variables = dict(variables or {})
     cmd = command(deck, variables, lmp, np, log, screen, echo, args, mpi_args)
     key, hashes = "", {}
@@ -319,7 +403,7 @@ def run(deck, cwd=".", variables=None, np=1, timeout=None, lmp=None, log="log.la
         old = None if force else cached(cwd, key)
         if old is not None and not old.timed_out and old.rc not in INTERRUPTED \
                 and (old.rc == 0 or cache_failures):
-            return old.check() if check else old
+            return old
     # any run in this directory makes an older record stale, cached or not
     (cwd / CACHE).unlink(missing_ok=True)
     started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
@@ -359,7 +443,7 @@ def run(deck, cwd=".", variables=None, np=1, timeout=None, lmp=None, log="log.la
                    np=int(np), files=hashes, rc=rc, wall=wall, cpu=cpu, started=started,
                    load1=load1, timed_out=timed_out)
         write_json_atomic(cwd / CACHE, rec)
-    return res.check() if check else res
+    return res
 
 
 def instance(log=None, screen=None, args=(), comm=None):

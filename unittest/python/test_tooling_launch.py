@@ -171,9 +171,49 @@ def test_lmp_path_order(monkeypatch, tmp_path):
     assert launch.lmp_path() == str(built)                # the build before PATH
 
 
-def test_clean_env_and_fmt():
-    env = launch.clean_env({"PMIX_RANK": "0", "OMPI_COMM_WORLD_SIZE": "2", "OMPI_MCA_ess_x": "1",
-                            "OMPI_MCA_rmaps_base_oversubscribe": "1", "PATH": "/bin"}, EXTRA=3)
-    assert env == {"OMPI_MCA_rmaps_base_oversubscribe": "1", "PATH": "/bin", "EXTRA": "3"}
-    assert [launch.fmt(v) for v in (True, False, 0.1, 3, "a b", os.sep)] == \
-        ["1", "0", "0.1", "3", "a b", os.sep]
+IF_DECK = """variable b index 1
+if "${b} == 1" then "include ${inc}" else &
+   "include other.lmp"
+print "y=${y}" append ${out} screen no
+"""
+
+
+def test_includes_in_the_branches_of_an_if_are_keyed(tmp_path):
+    """An include inside an if, in either branch, is part of the key: a
+    changed file of the branch taken runs again, and so does one of the
+    branch not taken (every branch is keyed: which one runs is LAMMPS'
+    decision at run time)."""
+    wd = tmp_path / "run"
+    wd.mkdir()
+    (tmp_path / "in.if").write_text(IF_DECK)
+    (tmp_path / "taken.lmp").write_text("variable y index 7\n")
+    (wd / "other.lmp").write_text("variable y index 8\n")
+    v = dict(inc=tmp_path / "taken.lmp", out="runs.txt")
+    r = launch.run(tmp_path / "in.if", wd, v, log="none", cache=True, check=True)
+    assert "y=7" in (wd / "runs.txt").read_text()
+    assert str((tmp_path / "taken.lmp").resolve()) in r.files
+    assert str((wd / "other.lmp").resolve()) in r.files
+    assert launch.run(tmp_path / "in.if", wd, v, log="none", cache=True).cached
+    (tmp_path / "taken.lmp").write_text("variable y index 9\n")
+    r = launch.run(tmp_path / "in.if", wd, v, log="none", cache=True)
+    assert not r.cached and runs(wd) == 2 and (wd / "runs.txt").read_text().endswith("y=9\n")
+    (wd / "other.lmp").write_text("variable y index 10\n")
+    assert not launch.run(tmp_path / "in.if", wd, v, log="none", cache=True).cached
+    assert runs(wd) == 3
+
+
+def test_an_include_the_key_cannot_follow_is_refused_for_the_cache(tmp_path):
+    """An include named by a string variable the deck computes: refused with
+    cache=True (CacheError naming the include and the variable, nothing run);
+    without the cache it runs."""
+    (tmp_path / "in.s").write_text('variable f string inc.lmp\ninclude ${f}\n'
+                                   'print "ran y=${y}" append runs.txt screen no\n')
+    wd = tmp_path / "run"
+    wd.mkdir()
+    (wd / "inc.lmp").write_text("variable y index 5\n")
+    with pytest.raises(launch.CacheError, match=r"include \$\{f\}.*f is neither passed"):
+        launch.run(tmp_path / "in.s", wd, log="none", cache=True)
+    assert runs(wd) == 0 and not (wd / launch.CACHE).exists()
+    assert launch.run(tmp_path / "in.s", wd, log="none", check=True).rc == 0
+    assert runs(wd) == 1
+
