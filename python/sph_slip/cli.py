@@ -183,7 +183,7 @@ def main(argv=None):
             return _error("list", e)
         for case in plan["cases"]:
             d = plan["outdir"] / runner.case_id(case)
-            print(("done " if runner.is_done(d) else "todo ") + json.dumps(case))
+            print(("done " if runner.is_done(d, runner.case_inputs(case, d)) else "todo ") + json.dumps(case))
         return 0
     if a.cmd == "classify":
         from .classify import classify_traj

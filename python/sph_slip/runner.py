@@ -36,6 +36,25 @@ wrote are kept (sph_slip.analysis reads them).
 Health: result.json's ``health`` lists the findings of the package's health
 check (the WARNING lines of fix sph/tvf and fix rigid/ellipse in log.lammps,
 see :func:`health_findings`); an empty list means the check found nothing.
+
+Two records, result.json here and launch.json of :mod:`sph_slip.launch`:
+launch.json caches the output of an ``lmp`` process (stdout, rc, timings)
+under a key of everything that run depends on, so that a bench or study
+script can be re-run cheaply; it is only valid while its key is. result.json
+is the outcome of a case of the flagship (classification, stop criterion,
+health findings, scene settings) from an in-process LAMMPS, and the sweep's
+mark of a finished case: a sweep of hundreds of cases resumes on it, in a
+directory named by the parameters (:func:`case_id`). The two share one
+implementation of what they have in common: atomic writes
+(launch.write_json_atomic), the list of input files and their hashes
+(launch.deck_files, via :func:`case_inputs`, result.json's ``inputs``; the
+sweep and ``list`` run a case again when the deck or an included file has
+changed since), the parsing of includes and index variables
+(launch.includes, launch.index_defaults, also behind :func:`check_params`).
+What launch.json keys and result.json does
+not: the binary (a rebuild would run a whole sweep again; result.json
+records code_version and lammps_version instead, delete it to re-run) and
+the environment.
 """
 import hashlib
 import math
@@ -48,7 +67,7 @@ import shutil
 import subprocess
 import time
 
-from . import kernels, levels
+from . import kernels, launch, levels
 from .launch import MPI_ENV_PREFIXES as _MPI_ENV_PREFIXES, ROOT, fmt, write_json_atomic  # noqa: F401
 
 DECK = ROOT / "examples" / "ellipse" / "in.ellipse"
@@ -85,8 +104,28 @@ def code_version(root=ROOT):
     return "unknown"
 
 
-def is_done(casedir):
-    return (pathlib.Path(casedir) / RESULT).is_file()
+def case_inputs(params, casedir, deck=DECK, common=COMMON):
+    """{path: sha256} of the files a case run in casedir reads: the deck,
+    common and what they include (sph_slip.launch.deck_files, the list the
+    launch cache keys)."""
+    return launch.deck_files(deck, casedir, dict(params, common=str(common)))
+
+
+def is_done(casedir, inputs=None):
+    """The case has a result.json; given `inputs` (case_inputs), one
+    recorded from input files of the same content (paths aside: a moved
+    checkout is the same deck). A result.json without ``inputs`` (written
+    before they were recorded) counts as done."""
+    path = pathlib.Path(casedir) / RESULT
+    if not path.is_file():
+        return False
+    if inputs is None:
+        return True
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return False
+    return "inputs" not in rec or sorted(rec["inputs"].values()) == sorted(inputs.values())
 
 
 def deck_default(deck, name):
@@ -95,39 +134,8 @@ def deck_default(deck, name):
     return m.group(1) if m else None
 
 
-def _strip_comments(text):
-    """A LAMMPS input without its comments (a # outside quotes ends a line)
-    and with its continuation lines (ending in &) joined."""
-    out, quote, i = [], None, 0
-    while i < len(text):
-        if text.startswith('"""', i) and quote in (None, '"""'):
-            quote = None if quote else '"""'
-            out.append('"""')
-            i += 3
-            continue
-        ch = text[i]
-        if ch == "\n" and quote != '"""':
-            quote = None
-        elif quote is None and ch in "\"'":
-            quote = ch
-        elif quote == ch:
-            quote = None
-        elif quote is None and ch == "#":
-            j = text.find("\n", i)
-            i = len(text) if j < 0 else j
-            continue
-        out.append(ch)
-        i += 1
-    return re.sub(r"&[ \t]*\n", " ", "".join(out))
-
-
-# `variable NAME index ...` at the start of a command or of a quoted command
-# (the branches of an if); -var on the command line overrides exactly these
-_INDEX_VAR = re.compile(r"""(?:^|["'])[ \t]*variable\s+(\w+)\s+index\s+("[^"]*"|'[^']*'|\S+)""", re.M)
 # any `variable NAME STYLE` (equal, string, atom, ...): names the deck computes
 _ANY_VAR = re.compile(r"""(?:^|["'])[ \t]*variable\s+(\w+)\s+(\w+)""", re.M)
-_INCLUDE = re.compile(r"^[ \t]*include\s+(\S+)", re.M)
-_REF = re.compile(r"\$\{(\w+)\}|\$(\w)")
 
 
 def deck_variables(deck=DECK, given=None, computed=None):
@@ -148,22 +156,19 @@ def deck_variables(deck=DECK, given=None, computed=None):
         if path in seen:
             return
         seen.add(path)
-        text = _strip_comments(path.read_text())
-        values = {}
+        text = launch.strip_comments(path.read_text())
         if computed is not None:
             for name, style in _ANY_VAR.findall(text):
                 if style not in ("index", "delete"):
                     computed.setdefault(name, style)
-        for name, value in _INDEX_VAR.findall(text):
-            names.add(name)
-            values.setdefault(name, value.strip("\"'"))
+        values = launch.index_defaults(text)
+        names.update(values)
         values.update(given)
-        for inc in _INCLUDE.findall(text):
-            refs = [a or b for a, b in _REF.findall(inc)]
-            if any(r not in values for r in refs):
+        for _, target in launch.includes(text, values):
+            if target is None:
                 complete = False
                 continue
-            target = pathlib.Path(_REF.sub(lambda m: str(values[m.group(1) or m.group(2)]), inc))
+            target = pathlib.Path(target)
             if not target.is_absolute():
                 target = path.parent / target
             try:
@@ -463,6 +468,7 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
     wall_limit = check_wall_limit(wall_limit)
     casedir = pathlib.Path(casedir).resolve()
     deck, common = pathlib.Path(deck).resolve(), pathlib.Path(common).resolve()
+    inputs = case_inputs(params, casedir, deck, common)
     comm, rank = _mpi_comm() if use_mpi else (None, 0)
     if rank == 0:
         casedir.mkdir(parents=True, exist_ok=True)
@@ -479,7 +485,7 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
         run_vars["tend"] = min(check, tlimit)    # the deck's own run is the first segment
     for k, v in run_vars.items():
         args += ["-var", str(k), fmt(v)]
-    base = dict(params=dict(params), case=casedir.name, deck=str(deck),
+    base = dict(params=dict(params), case=casedir.name, deck=str(deck), inputs=inputs,
                 code_version=code_version(), host=platform.node(),
                 nprocs=1 if comm is None else comm.Get_size())
     if wall_limit is not None:

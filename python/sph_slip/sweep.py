@@ -305,7 +305,7 @@ def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, ti
     todo, skipped = [], []
     for c in cases:
         d = out / runner.case_id(c)
-        (skipped if runner.is_done(d) else todo).append((c, str(d)))
+        (skipped if runner.is_done(d, runner.case_inputs(c, d)) else todo).append((c, str(d)))
     report = dict(outdir=str(out), total=len(cases), skipped=[d for _, d in skipped], done=[],
                   failed=[], wall_limited=[])
     if not todo:

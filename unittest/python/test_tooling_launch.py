@@ -217,3 +217,26 @@ def test_an_include_the_key_cannot_follow_is_refused_for_the_cache(tmp_path):
     assert launch.run(tmp_path / "in.s", wd, log="none", check=True).rc == 0
     assert runs(wd) == 1
 
+
+# -- what the case runner (result.json) shares with launch ------------------
+
+def test_case_result_records_its_inputs_and_a_changed_deck_is_not_done(tmp_path):
+    """runner.run_case records in result.json the sha256 of the deck and of
+    common (launch.deck_files, the list the launch cache keys); is_done with
+    the current inputs, as the sweep and `list` ask, is False once the deck
+    has changed (here a copy of the flagship deck, one comment added)."""
+    from sph_slip import runner
+    deck = tmp_path / "in.ellipse"
+    shutil.copyfile(runner.DECK, deck)
+    params, d = dict(res=3, tend=0.02), tmp_path / "c"
+    res = runner.run_case(params, d, deck=deck)
+    inputs = runner.case_inputs(params, d, deck=deck)
+    assert inputs[str(deck.resolve())] == launch.sha256(deck)
+    assert inputs[str(runner.COMMON.resolve())] == launch.sha256(runner.COMMON)
+    assert res["inputs"] == inputs
+    assert json.loads((d / runner.RESULT).read_text())["inputs"] == inputs
+    assert runner.is_done(d, inputs)
+    deck.write_text(deck.read_text() + "# edited\n")
+    assert not runner.is_done(d, runner.case_inputs(params, d, deck=deck))
+    assert runner.is_done(d)                              # present, inputs not asked
+
