@@ -49,20 +49,24 @@ inside the run directory and environment variables a deck reads with
 getenv. :func:`lookup` returns the cached run of a call without running
 anything (None where :func:`run` would run).
 
-One process per run directory: two at once are not locked against each
-other.
+One process per run directory: :func:`run` holds :func:`dir_lock` (an
+flock on ``.sph_slip.lock``) while it runs; a second process that starts a
+run in the same directory meanwhile gets :class:`BusyError` at once.
 
 In-process runs of the LAMMPS Python module: the flagship's case runner
 (:mod:`sph_slip.runner`, whose record is result.json; its docstring says
 why that is a second record and what it shares with this one), and
 :func:`instance`, the plain instance of the tests.
 """
+import contextlib
 from dataclasses import dataclass, field
 import datetime
+import fcntl
 import hashlib
 import json
 import os
 import pathlib
+import platform
 import re
 import resource
 import shutil
@@ -73,6 +77,7 @@ import time
 ROOT = pathlib.Path(os.environ.get("SPH_SLIP_ROOT", pathlib.Path(__file__).resolve().parents[2]))
 FORMAT = "sph_slip.launch/1"
 CACHE = "launch.json"
+LOCK = ".sph_slip.lock"
 # MPI/PMIx variables set at the C level by an MPI_Init in this process; a
 # child that inherits them cannot initialise MPI
 MPI_ENV_PREFIXES = ("PMIX", "OMPI_COMM", "OMPI_MCA_ess")
@@ -87,6 +92,10 @@ class LaunchError(RuntimeError):
 
 class CacheError(LaunchError):
     """A cached run whose inputs the key cannot follow (deck_files)."""
+
+
+class BusyError(LaunchError):
+    """Another process holds the run directory's lock (dir_lock)."""
 
 
 def lmp_path(lmp=None):
@@ -358,6 +367,38 @@ def lookup(deck, cwd=".", variables=None, files=(), **kw):
     return old
 
 
+@contextlib.contextmanager
+def dir_lock(path):
+    """Hold the lock of directory `path` (created if missing): an exclusive
+    flock on path/.sph_slip.lock, released on exit (and by the kernel when
+    the process dies). A second process asking for it meanwhile gets
+    BusyError at once, naming the holder's pid and host. The lock file is
+    left in place (removing it would race with a newcomer)."""
+    path = pathlib.Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    f = open(path / LOCK, "a+")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.seek(0)
+        holder = f.read().strip() or "a process"
+        f.close()
+        raise BusyError(f"{path}: {holder} is running in this directory (it holds "
+                        f"{path / LOCK}); wait for it to end or use another directory") from None
+    except BaseException:
+        f.close()
+        raise
+    try:
+        f.truncate(0)
+        f.write(f"pid {os.getpid()} on {platform.node()}\n")
+        f.flush()
+        yield
+    finally:
+        f.truncate(0)
+        fcntl.flock(f, fcntl.LOCK_UN)
+        f.close()
+
+
 def _signal_group(proc, sig):
     try:
         os.killpg(proc.pid, sig)
@@ -385,15 +426,15 @@ def run(deck, cwd=".", variables=None, np=1, timeout=None, lmp=None, log="log.la
     :class:`Run`. See the module docstring for np, timeout, env and the
     cache; check=True raises LaunchError when rc != 0."""
     cwd = pathlib.Path(cwd)
-    cwd.mkdir(parents=True, exist_ok=True)
-    res = _run_locked(deck, cwd, variables, np, timeout, lmp, log, screen, echo, args,
-                      mpi_args, env, cache, cache_failures, force, files)
+    with dir_lock(cwd):
+        res = _run_locked(deck, cwd, variables, np, timeout, lmp, log, screen, echo, args,
+                          mpi_args, env, cache, cache_failures, force, files)
     return res.check() if check else res
 
 
 def _run_locked(deck, cwd, variables, np, timeout, lmp, log, screen, echo, args, mpi_args,
                 env, cache, cache_failures, force, files):
-    """run() in an existing directory."""
+    """run() with the directory's lock held."""
     variables = dict(variables or {})
     cmd = command(deck, variables, lmp, np, log, screen, echo, args, mpi_args)
     key, hashes = "", {}

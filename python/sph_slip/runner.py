@@ -50,12 +50,15 @@ implementation of what they have in common: atomic writes
 (launch.deck_files, via :func:`case_inputs`, result.json's ``inputs``; the
 sweep and ``list`` run a case again when the deck or an included file has
 changed since), the parsing of includes and index variables
-(launch.includes, launch.index_defaults, also behind :func:`check_params`).
-What launch.json keys and result.json does
+(launch.includes, launch.index_defaults, also behind :func:`check_params`)
+and the directory lock (launch.dir_lock: a second process on the same case
+directory gets launch.BusyError). What launch.json keys and result.json does
 not: the binary (a rebuild would run a whole sweep again; result.json
-records code_version and lammps_version instead, delete it to re-run) and
-the environment.
+records code_version and lammps_version instead, delete it to re-run), the
+environment and the stop settings (steady, wall_limit: recorded in
+result.json, not compared).
 """
+import contextlib
 import hashlib
 import math
 import re
@@ -470,6 +473,16 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
     deck, common = pathlib.Path(deck).resolve(), pathlib.Path(common).resolve()
     inputs = case_inputs(params, casedir, deck, common)
     comm, rank = _mpi_comm() if use_mpi else (None, 0)
+    lock, busy = contextlib.ExitStack(), None
+    if rank == 0:
+        try:                # one process per case directory (launch.dir_lock)
+            lock.enter_context(launch.dir_lock(casedir))
+        except launch.BusyError as e:
+            busy = str(e)
+    if comm is not None:
+        busy = comm.bcast(busy, root=0)
+    if busy:
+        raise launch.BusyError(busy)
     if rank == 0:
         casedir.mkdir(parents=True, exist_ok=True)
         for name in (RESULT, FAILED):
@@ -545,6 +558,7 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
             except Exception:  # noqa: BLE001
                 pass
         os.chdir(cwd)
+        lock.close()
 
 
 def _run_to_steady(lmp, casedir, tlimit, steady, comm, wall_end=None):

@@ -218,6 +218,50 @@ def test_an_include_the_key_cannot_follow_is_refused_for_the_cache(tmp_path):
     assert runs(wd) == 1
 
 
+def test_a_second_process_in_the_same_run_directory_is_refused(tmp_path):
+    """Two processes: a child runs a deck that sleeps 4 s in directory wd
+    (launch.run); a run started here in wd meanwhile stops at once with
+    BusyError naming the child's pid and touches nothing; once the child has
+    ended, the same call runs."""
+    import subprocess
+    import sys
+    import time
+    deck = tmp_path / "in.sleep"
+    deck.write_text('print "ran" append runs.txt screen no\nshell touch started\n'
+                    'shell sleep 4\n')
+    wd = tmp_path / "wd"
+    wd.mkdir()
+    code = ("import sys; from sph_slip import launch; "
+            "sys.exit(launch.run(sys.argv[1], sys.argv[2], log='none', cache=True).rc)")
+    child = subprocess.Popen([sys.executable, "-c", code, str(deck), str(wd)],
+                             env=launch.clean_env())
+    try:
+        t0 = time.time()
+        while not (wd / "started").exists():
+            assert child.poll() is None and time.time() - t0 < 60, "the child did not start"
+            time.sleep(0.05)
+        t1 = time.time()
+        with pytest.raises(launch.BusyError, match=rf"pid {child.pid} .*is running in this"):
+            launch.run(deck, wd, log="none", cache=True)
+        assert time.time() - t1 < 2.0                     # at once, not after the child
+        assert runs(wd) == 1 and not (wd / launch.CACHE).exists()
+        assert child.wait(60) == 0
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert json.loads((wd / launch.CACHE).read_text())["rc"] == 0
+    r = launch.run(deck, wd, log="none")                   # free again
+    assert r.rc == 0 and runs(wd) == 2
+
+
+def test_clean_env_and_fmt():
+    env = launch.clean_env({"PMIX_RANK": "0", "OMPI_COMM_WORLD_SIZE": "2", "OMPI_MCA_ess_x": "1",
+                            "OMPI_MCA_rmaps_base_oversubscribe": "1", "PATH": "/bin"}, EXTRA=3)
+    assert env == {"OMPI_MCA_rmaps_base_oversubscribe": "1", "PATH": "/bin", "EXTRA": "3"}
+    assert [launch.fmt(v) for v in (True, False, 0.1, 3, "a b", os.sep)] == \
+        ["1", "0", "0.1", "3", "a b", os.sep]
+
+
 # -- what the case runner (result.json) shares with launch ------------------
 
 def test_case_result_records_its_inputs_and_a_changed_deck_is_not_done(tmp_path):
@@ -240,3 +284,26 @@ def test_case_result_records_its_inputs_and_a_changed_deck_is_not_done(tmp_path)
     assert not runner.is_done(d, runner.case_inputs(params, d, deck=deck))
     assert runner.is_done(d)                              # present, inputs not asked
 
+
+def test_case_runner_refuses_a_directory_another_process_holds(tmp_path):
+    """Two processes: a child holds the case directory's lock
+    (launch.dir_lock, as launch.run and run_case do); run_case here stops
+    with BusyError naming the child's pid, before LAMMPS starts (no
+    log.lammps, no failed.json)."""
+    import subprocess
+    import sys
+    from sph_slip import runner
+    d = tmp_path / "c"
+    code = ("import sys; from sph_slip import launch\n"
+            "with launch.dir_lock(sys.argv[1]):\n"
+            "    print('held', flush=True); sys.stdin.read()\n")
+    child = subprocess.Popen([sys.executable, "-c", code, str(d)], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, text=True, env=launch.clean_env())
+    try:
+        assert child.stdout.readline().strip() == "held"
+        with pytest.raises(launch.BusyError, match=rf"pid {child.pid} .*is running in this"):
+            runner.run_case(dict(res=3, tend=0.02), d)
+        assert sorted(p.name for p in d.iterdir()) == [launch.LOCK]
+    finally:
+        child.communicate("", timeout=30)
+    assert child.returncode == 0
