@@ -149,11 +149,109 @@ def test_relative_deck_is_taken_from_the_callers_directory(deck, tmp_path, monke
 
 
 def test_lmp_path_order(monkeypatch, tmp_path):
+    """The argument, $SPH_SLIP_LMP, ROOT/build/lammps-build/lmp, lmp on
+    PATH, the bare name: each step seen on its own, in a fake ROOT and a
+    PATH of one directory made here."""
+    root, bindir = tmp_path / "root", tmp_path / "bin"
+    built = root / "build" / "lammps-build" / "lmp"
+    built.parent.mkdir(parents=True)
+    bindir.mkdir()
+    monkeypatch.setattr(launch, "ROOT", root)
+    monkeypatch.setenv("PATH", str(bindir))
     monkeypatch.setenv("SPH_SLIP_LMP", "/some/lmp")
-    assert launch.lmp_path() == "/some/lmp" and launch.lmp_path("/other/lmp") == "/other/lmp"
+    assert launch.lmp_path("/other/lmp") == "/other/lmp"
+    assert launch.lmp_path() == "/some/lmp"
     monkeypatch.delenv("SPH_SLIP_LMP")
-    built = launch.ROOT / "build" / "lammps-build" / "lmp"
-    assert launch.lmp_path() == (str(built) if built.is_file() else (shutil.which("lmp") or "lmp"))
+    assert launch.lmp_path() == "lmp"                     # nothing anywhere
+    on_path = bindir / "lmp"
+    on_path.write_text("#!/bin/sh\n")
+    on_path.chmod(0o755)
+    assert launch.lmp_path() == str(on_path)
+    built.write_text("#!/bin/sh\n")
+    assert launch.lmp_path() == str(built)                # the build before PATH
+
+
+IF_DECK = """variable b index 1
+if "${b} == 1" then "include ${inc}" else &
+   "include other.lmp"
+print "y=${y}" append ${out} screen no
+"""
+
+
+def test_includes_in_the_branches_of_an_if_are_keyed(tmp_path):
+    """An include inside an if, in either branch, is part of the key: a
+    changed file of the branch taken runs again, and so does one of the
+    branch not taken (every branch is keyed: which one runs is LAMMPS'
+    decision at run time)."""
+    wd = tmp_path / "run"
+    wd.mkdir()
+    (tmp_path / "in.if").write_text(IF_DECK)
+    (tmp_path / "taken.lmp").write_text("variable y index 7\n")
+    (wd / "other.lmp").write_text("variable y index 8\n")
+    v = dict(inc=tmp_path / "taken.lmp", out="runs.txt")
+    r = launch.run(tmp_path / "in.if", wd, v, log="none", cache=True, check=True)
+    assert "y=7" in (wd / "runs.txt").read_text()
+    assert str((tmp_path / "taken.lmp").resolve()) in r.files
+    assert str((wd / "other.lmp").resolve()) in r.files
+    assert launch.run(tmp_path / "in.if", wd, v, log="none", cache=True).cached
+    (tmp_path / "taken.lmp").write_text("variable y index 9\n")
+    r = launch.run(tmp_path / "in.if", wd, v, log="none", cache=True)
+    assert not r.cached and runs(wd) == 2 and (wd / "runs.txt").read_text().endswith("y=9\n")
+    (wd / "other.lmp").write_text("variable y index 10\n")
+    assert not launch.run(tmp_path / "in.if", wd, v, log="none", cache=True).cached
+    assert runs(wd) == 3
+
+
+def test_an_include_the_key_cannot_follow_is_refused_for_the_cache(tmp_path):
+    """An include named by a string variable the deck computes: refused with
+    cache=True (CacheError naming the include and the variable, nothing run);
+    without the cache it runs."""
+    (tmp_path / "in.s").write_text('variable f string inc.lmp\ninclude ${f}\n'
+                                   'print "ran y=${y}" append runs.txt screen no\n')
+    wd = tmp_path / "run"
+    wd.mkdir()
+    (wd / "inc.lmp").write_text("variable y index 5\n")
+    with pytest.raises(launch.CacheError, match=r"include \$\{f\}.*f is neither passed"):
+        launch.run(tmp_path / "in.s", wd, log="none", cache=True)
+    assert runs(wd) == 0 and not (wd / launch.CACHE).exists()
+    assert launch.run(tmp_path / "in.s", wd, log="none", check=True).rc == 0
+    assert runs(wd) == 1
+
+
+def test_a_second_process_in_the_same_run_directory_is_refused(tmp_path):
+    """Two processes: a child runs a deck that sleeps 4 s in directory wd
+    (launch.run); a run started here in wd meanwhile stops at once with
+    BusyError naming the child's pid and touches nothing; once the child has
+    ended, the same call runs."""
+    import subprocess
+    import sys
+    import time
+    deck = tmp_path / "in.sleep"
+    deck.write_text('print "ran" append runs.txt screen no\nshell touch started\n'
+                    'shell sleep 4\n')
+    wd = tmp_path / "wd"
+    wd.mkdir()
+    code = ("import sys; from sph_slip import launch; "
+            "sys.exit(launch.run(sys.argv[1], sys.argv[2], log='none', cache=True).rc)")
+    child = subprocess.Popen([sys.executable, "-c", code, str(deck), str(wd)],
+                             env=launch.clean_env())
+    try:
+        t0 = time.time()
+        while not (wd / "started").exists():
+            assert child.poll() is None and time.time() - t0 < 60, "the child did not start"
+            time.sleep(0.05)
+        t1 = time.time()
+        with pytest.raises(launch.BusyError, match=rf"pid {child.pid} .*is running in this"):
+            launch.run(deck, wd, log="none", cache=True)
+        assert time.time() - t1 < 2.0                     # at once, not after the child
+        assert runs(wd) == 1 and not (wd / launch.CACHE).exists()
+        assert child.wait(60) == 0
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert json.loads((wd / launch.CACHE).read_text())["rc"] == 0
+    r = launch.run(deck, wd, log="none")                   # free again
+    assert r.rc == 0 and runs(wd) == 2
 
 
 def test_clean_env_and_fmt():
@@ -162,3 +260,50 @@ def test_clean_env_and_fmt():
     assert env == {"OMPI_MCA_rmaps_base_oversubscribe": "1", "PATH": "/bin", "EXTRA": "3"}
     assert [launch.fmt(v) for v in (True, False, 0.1, 3, "a b", os.sep)] == \
         ["1", "0", "0.1", "3", "a b", os.sep]
+
+
+# -- what the case runner (result.json) shares with launch ------------------
+
+def test_case_result_records_its_inputs_and_a_changed_deck_is_not_done(tmp_path):
+    """runner.run_case records in result.json the sha256 of the deck and of
+    common (launch.deck_files, the list the launch cache keys); is_done with
+    the current inputs, as the sweep and `list` ask, is False once the deck
+    has changed (here a copy of the flagship deck, one comment added)."""
+    from sph_slip import runner
+    deck = tmp_path / "in.ellipse"
+    shutil.copyfile(runner.DECK, deck)
+    params, d = dict(res=3, tend=0.02), tmp_path / "c"
+    res = runner.run_case(params, d, deck=deck)
+    inputs = runner.case_inputs(params, d, deck=deck)
+    assert inputs[str(deck.resolve())] == launch.sha256(deck)
+    assert inputs[str(runner.COMMON.resolve())] == launch.sha256(runner.COMMON)
+    assert res["inputs"] == inputs
+    assert json.loads((d / runner.RESULT).read_text())["inputs"] == inputs
+    assert runner.is_done(d, inputs)
+    deck.write_text(deck.read_text() + "# edited\n")
+    assert not runner.is_done(d, runner.case_inputs(params, d, deck=deck))
+    assert runner.is_done(d)                              # present, inputs not asked
+
+
+def test_case_runner_refuses_a_directory_another_process_holds(tmp_path):
+    """Two processes: a child holds the case directory's lock
+    (launch.dir_lock, as launch.run and run_case do); run_case here stops
+    with BusyError naming the child's pid, before LAMMPS starts (no
+    log.lammps, no failed.json)."""
+    import subprocess
+    import sys
+    from sph_slip import runner
+    d = tmp_path / "c"
+    code = ("import sys; from sph_slip import launch\n"
+            "with launch.dir_lock(sys.argv[1]):\n"
+            "    print('held', flush=True); sys.stdin.read()\n")
+    child = subprocess.Popen([sys.executable, "-c", code, str(d)], stdin=subprocess.PIPE,
+                             stdout=subprocess.PIPE, text=True, env=launch.clean_env())
+    try:
+        assert child.stdout.readline().strip() == "held"
+        with pytest.raises(launch.BusyError, match=rf"pid {child.pid} .*is running in this"):
+            runner.run_case(dict(res=3, tend=0.02), d)
+        assert sorted(p.name for p in d.iterdir()) == [launch.LOCK]
+    finally:
+        child.communicate("", timeout=30)
+    assert child.returncode == 0
