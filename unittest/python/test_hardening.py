@@ -6,7 +6,7 @@ Real LAMMPS through the Python module."""
 import numpy as np
 import pytest
 
-from conftest import expect_error
+from conftest import EXAMPLES, ROOT, expect_error, run_lmp
 from sph_slip import launch, runner
 from test_slip_errors import SETUP
 
@@ -200,3 +200,23 @@ def test_boundary_density_is_bounded_and_reported(tmp_path):
     assert "boundary density value(s) of fix sph/slip w raised to 0.5 rho0" in text
     # the health check of a run's log, as the runner reads it into result.json
     assert [f["kind"] for f in runner.health_findings(log)].count("boundary density") == 1
+
+
+def test_fluid_and_body_momentum_balance_the_outside_forces(tmp_path):
+    """bench/in.soak_flagship for 2000 steps from rest (the flagship deck's
+    defaults, b/dx 5): the change of the fluid's and the body's x momentum
+    equals the impulse of the outside forces, the body force on fluid and
+    body (M f_b) minus the fluid's force on the two walls. Every pair force
+    is antisymmetric and the kick takes the mean force of a step, so they
+    agree to round-off (measured 4.7e-14 of the body force's impulse over
+    4000 steps); bound 1e-10. Atom count constant, no WARNING, no repulsion
+    (it would be an outside force the balance leaves out)."""
+    from sph_slip import soak
+    run_lmp(ROOT / "bench" / "in.soak_flagship", tmp_path,
+            {"nsoak": 2000, "nblock": 100, "flagship": EXAMPLES / "ellipse" / "in.ellipse",
+             "common": EXAMPLES / "common" / "ellipse_channel.lmp"})
+    b = soak.balance(tmp_path)
+    assert b["samples"] == 21 and len(b["atoms"]) == 1
+    assert abs(b["dP"]) > 0.01 * b["scale"]          # the flow did start: something to balance
+    assert b["relative"] < 1e-10, b
+    assert b["warnings"] == 0 and b["repulsion"] == 0
