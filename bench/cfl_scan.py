@@ -80,8 +80,11 @@ ROOT = HERE.parent
 OUT = HERE / "results" / "cfl"
 # every run states how the transport shift and the density reset follow the
 # step: METHOD.md's (dt/reference none, the scan of results/cfl) or, with
-# --fixed-in-time, as for a step of at most 0.25 h/c (the default of fix
-# sph/tvf since 17 Dec 2026; results/cfl_fixed)
+# --fixed-in-time, as for a step of at most the reference step (the default
+# of fix sph/tvf since 17 Dec 2026; results/cfl_fixed). Since the night of 17
+# Dec 2026 the reference is min(0.25 h/c, 0.125 h^2/nu) (dt/reference/viscous
+# 0.125); the results/cfl_fixed* runs before it had the acoustic reference
+# alone: --opts "dt/reference/viscous none" reproduces them
 REFERENCE_OPTS = " dt/reference 0.25"
 METHOD_OPTS = " dt/reference none"
 STEP_OPTS = METHOD_OPTS        # the mode of this run (main)

@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """Larger time steps at equal accuracy on the flagship: the viscous and the
 acoustic coefficient of fix sph/tvf (dt/viscous, dt/acoustic; the reference
-step dt/reference 0.25 is the default) against the default step.
+step, dt/reference 0.25 and, since the night of 17 Dec 2026,
+dt/reference/viscous 0.125, is the default) against METHOD.md's step
+("default" below: dt/acoustic 0.25 dt/viscous 0.125, stated explicitly).
 
     source build/env.sh
     /usr/bin/python3 bench/step_scan.py [--lmp LMP] [--only NAME ...]

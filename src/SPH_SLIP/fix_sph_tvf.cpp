@@ -30,9 +30,10 @@ using namespace FixConst;
 static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
-// default time-step coefficients: twice METHOD.md's 0.25 and 0.125 (margins
-// >= 3.2 and 1.4 on the flagship family; a body pressed onto a wall needs
-// METHOD.md's: doc/integration.rst, "The default step")
+// default time-step coefficients: twice METHOD.md's limits 0.25 and 0.125, as
+// issue 12 asked (margins measured on the flagship at b/dx 5, to t = 2; a
+// body pressed onto a wall needs METHOD.md's, which dt/auto 0.5 gives
+// exactly: doc/integration.rst, "The default step")
 static constexpr double DT_ACOUSTIC = 0.5;
 static constexpr double DT_VISCOUS = 0.25;
 // the reference step: METHOD.md's acoustic and viscous limits, so that a
@@ -51,7 +52,7 @@ static constexpr double DTREF_VISCOUS = 0.125;
 FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
     staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0),
-    dt_reference(DTREF_ACOUSTIC), dt_reference_visc(DTREF_VISCOUS), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
+    dt_reference(DTREF_ACOUSTIC), dt_reference_visc(DTREF_VISCOUS), dtref_viscous(0), visc_reference_given(0), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
     keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
 {
   if (!atom->rho_flag)
@@ -94,6 +95,7 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
       iarg += 2;
     } else if (strcmp(key, "dt/reference/viscous") == 0) {
       need(1);
+      visc_reference_given = 1;
       if (strcmp(arg[iarg + 1], "none") == 0) dt_reference_visc = 0.0;
       else {
         dt_reference_visc = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
@@ -155,6 +157,10 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   }
   if (domain->dimension == 2 && gravity[2] != 0.0)
     error->all(FLERR, "Fix sph/tvf: bodyforce z component must be 0 in 2d");
+
+  if (dt_reference <= 0.0 && visc_reference_given && comm->me == 0)
+    error->warning(FLERR, "Fix sph/tvf {}: dt/reference none switches the reference step off; "
+                   "dt/reference/viscous is ignored", id);
 
   time_integrate = 1;
   restart_global = 1;
@@ -297,7 +303,7 @@ void FixSPHTVF::reset_dt()
   dtf = 0.5 * update->dt;
   // METHOD.md's shift v~ - v = dt/2 a_b and its reset every N steps both
   // scale with the step, not with time: above the reference step
-  // dt_ref = C_ref h/c (METHOD's acoustic limit by default) they are those of
+  // dt_ref = min(C_ref h/c, C_refv h^2/nu) (METHOD's step by default) they are those of
   // a step dt_ref, so that a larger step gives the same regularisation per
   // unit time (doc/integration.rst); at or below it, METHOD's exactly
   // (dtref is set in init(): newer LAMMPS' timestep command calls this

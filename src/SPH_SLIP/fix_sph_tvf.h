@@ -100,6 +100,7 @@ class FixSPHTVF : public Fix {
   double dt_reference;    // C_ref: shift and reset as for a step <= dtref (0: none)
   double dt_reference_visc;  // C_refv (0: acoustic reference only)
   int dtref_viscous;         // the viscous reference binds
+  int visc_reference_given;  // dt/reference/viscous in the command (warn if moot)
   double dt_factor;  // > 0: automatic time step at this fraction of the limit
   double dt_acoustic;  // acoustic limit dt_acoustic * h / c
   double dt_viscous;   // viscous limit dt_viscous * h^2 / nu

@@ -244,16 +244,16 @@ def test_viscous_bound_step_is_step_independent_above_the_reference(tmp_path):
     follow time, not steps. Where the viscous limit binds (here Re 1), the
     reference is METHOD.md's viscous step 0.125 h^2/nu (dt/reference/viscous,
     default 0.125): beta 1.1, slip 0.2 d on both walls, b/dx 5, from Y0 =
-    0.2 d. At t = 6, dt/viscous 0.25 (the default, twice METHOD.md's step) with only the
-    acoustic reference (METHOD.md's step-tied shift and reset) moved Y/d by
-    8.9e-3 from METHOD.md's step, 13 times the 7e-4 by which a twin started
-    1e-6 d higher differs (measured 17 Dec 2026); with the viscous
-    reference it moved by 2e-4. Bound: twice the twin's difference (no run
-    can agree better than the twin), and the step-tied run outside it."""
+    0.2 d; the body drifts to Y/d 0.145 by t = 8. The default step (dt/viscous
+    0.25, twice METHOD.md's) against METHOD.md's run, measured 17 Dec 2026:
+    with the acoustic reference alone (METHOD.md's step-tied shift and reset)
+    Y/d moves by 5.4e-3, 8.9e-3, 1.14e-2 at t = 4, 6, 8; with the viscous
+    reference by 6e-4, 2e-4, 7e-4 (a twin of METHOD.md's run started 1e-6 d
+    higher: 0, 7e-4, 8e-4), at most 0.11 of the step-tied difference.
+    Asserted: at most a quarter of it at each time."""
     base = {"common": COMMON, "beta": 1.1, "Lup": 0.2, "Llo": 0.2, "Re": 1, "X0": 2.0,
-            "Y0": 0.2, "theta0": 0.0, "tend": 6.0, "traj": "traj.dat"}
-    method = {"dtac": 0.25, "dtvisc": 0.125}
-    cases = {"method": method, "twin": dict(method, Y0=0.200001),
+            "Y0": 0.2, "theta0": 0.0, "tend": 8.0, "traj": "traj.dat"}
+    cases = {"method": {"dtac": 0.25, "dtvisc": 0.125},
              "double": {},    # the default step, dt/viscous 0.25
              "tied": {"fluid_opts": "dt/reference/viscous none"}}
     from concurrent.futures import ThreadPoolExecutor
@@ -269,8 +269,8 @@ def test_viscous_bound_step_is_step_independent_above_the_reference(tmp_path):
     assert "> dt/reference/viscous 0.0003125: transport shift over 0.0003125, " \
            "density summation every 5 steps" in res["double"][1]
     assert "> dt/reference" not in res["method"][1]
-    Y = {k: np.interp(6.0, tr[:, 0], tr[:, 2]) for k, (tr, _) in res.items()}
-    noise = abs(Y["twin"] - Y["method"])
-    assert noise > 0.0
-    assert abs(Y["double"] - Y["method"]) < 2 * noise, Y
-    assert abs(Y["tied"] - Y["method"]) > 2 * noise, Y
+    for t in (4.0, 6.0, 8.0):
+        Y = {k: np.interp(t, tr[:, 0], tr[:, 2]) for k, (tr, _) in res.items()}
+        tied = abs(Y["tied"] - Y["method"])
+        assert tied > 2e-3, (t, Y)                      # the step-tied settings do move it
+        assert abs(Y["double"] - Y["method"]) < 0.25 * tied, (t, Y)

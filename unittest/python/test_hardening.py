@@ -206,7 +206,8 @@ def test_fluid_and_body_momentum_balance_the_outside_forces(tmp_path):
     """bench/in.soak_flagship for 2000 steps from rest (the flagship deck's
     defaults, b/dx 5): the change of the fluid's and the body's x momentum
     equals the impulse of the outside forces, the body force on fluid and
-    body (M f_b) minus the fluid's force on the two walls. Every pair force
+    body (M f_b) minus the force on the two walls' atoms, in x and y (in y
+    the walls' large normal forces nearly cancel). Every pair force
     is antisymmetric and the kick takes the mean force of a step, so they
     agree to round-off (measured 4.7e-14 of the body force's impulse over
     4000 steps); bound 1e-10. Atom count constant, no WARNING, no repulsion
@@ -218,5 +219,5 @@ def test_fluid_and_body_momentum_balance_the_outside_forces(tmp_path):
     b = soak.balance(tmp_path)
     assert b["samples"] == 21 and len(b["atoms"]) == 1
     assert abs(b["dP"]) > 0.01 * b["scale"]          # the flow did start: something to balance
-    assert b["relative"] < 1e-10, b
+    assert b["relative"] < 1e-10 and b["relative_y"] < 1e-10, b
     assert b["warnings"] == 0 and b["repulsion"] == 0

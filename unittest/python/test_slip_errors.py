@@ -199,3 +199,22 @@ def test_thin_band_warns(tmp_path):
     lmp.close()
     text = log.read_text()
     assert "boundary band is" in text and "add boundary layers" in text
+
+
+def test_moot_viscous_reference_warns(tmp_path):
+    """dt/reference none switches the whole reference step off, so a
+    dt/reference/viscous given with it has no effect: a WARNING says so
+    (and the run goes on); either keyword alone gives none."""
+    from sph_slip import launch
+    texts = {}
+    for name, opts in (("both", "dt/reference none dt/reference/viscous 0.1"),
+                       ("none", "dt/reference none"), ("visc", "dt/reference/viscous 0.1")):
+        log = tmp_path / f"log.{name}"
+        lmp = launch.instance(log)
+        setup = [c.replace("fix tvf fluid sph/tvf", f"fix tvf fluid sph/tvf {opts}") for c in SETUP]
+        lmp.commands_list(setup + ["fix w wall sph/slip plane 0 -0.5 0 0 1 0", "run 0"])
+        lmp.close()
+        texts[name] = log.read_text()
+    msg = "dt/reference none switches the reference step off; dt/reference/viscous is ignored"
+    assert msg in texts["both"]
+    assert msg not in texts["none"] and msg not in texts["visc"]
