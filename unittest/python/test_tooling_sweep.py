@@ -8,6 +8,7 @@ import sys
 import numpy as np
 import pytest
 
+from conftest import EXAMPLES
 from sph_slip import runner, sweep
 
 CONFIG = """
@@ -306,3 +307,25 @@ def test_run_stops_at_steady_state_and_segments_equal_one_run(tmp_path):
     a, b = a[ia], b[ib]
     assert a.shape == b.shape and a.shape[0] > 5
     assert np.abs(a - b).max() <= 1e-12 * max(1.0, np.abs(b).max())
+
+
+def test_slurm_array_script_deals_every_case_to_one_task():
+    """examples/sweep/slurm_array.sh as Slurm would start it (DRY_RUN=1: the
+    task lists its cases instead of running them): over the 4 tasks of an
+    array every case of the scenario 1 slice is dealt to exactly one task,
+    and a task outside an array stops with a message."""
+    script = EXAMPLES / "sweep" / "slurm_array.sh"
+    config = EXAMPLES / "sweep" / "scenario1_coarse.toml"
+    root = EXAMPLES.parent
+    dealt = []
+    for task in range(4):
+        env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(task), SLURM_ARRAY_TASK_COUNT="4", DRY_RUN="1")
+        r = subprocess.run(["bash", str(script), str(config)], cwd=root, env=env,
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        dealt += [ln.split(None, 1)[1] for ln in r.stdout.splitlines() if ln.strip()]
+    assert len(dealt) == 9 and len(set(dealt)) == 9, dealt      # 3 beta x 3 slip lengths
+    env = {k: v for k, v in os.environ.items() if not k.startswith("SLURM_")}
+    r = subprocess.run(["bash", str(script), str(config)], cwd=root, env=dict(env, DRY_RUN="1"),
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0 and "not a Slurm array task" in r.stderr
