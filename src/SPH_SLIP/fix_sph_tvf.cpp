@@ -30,12 +30,12 @@ using namespace FixConst;
 static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
-// default time-step coefficients: twice METHOD.md's limits 0.25 and 0.125, as
-// issue 12 asked (margins measured on the flagship at b/dx 5, to t = 2; a
-// body pressed onto a wall needs METHOD.md's, which dt/auto 0.5 gives
-// exactly: doc/integration.rst, "The default step")
+// default time-step coefficients: twice METHOD.md's acoustic limit (margin
+// >= 3.2 on the flagship family at b/dx 5), METHOD.md's viscous one: above
+// it a body that passes or presses near a wall gives density spikes or
+// stops (doc/integration.rst, "The default step")
 static constexpr double DT_ACOUSTIC = 0.5;
-static constexpr double DT_VISCOUS = 0.25;
+static constexpr double DT_VISCOUS = 0.125;
 // the reference step: METHOD.md's acoustic and viscous limits, so that a
 // run above METHOD.md's own step regularises as that step does
 static constexpr double DTREF_ACOUSTIC = 0.25;
