@@ -12,8 +12,10 @@ DECKS = __import__("pathlib").Path(__file__).parent / "decks"
 def test_taylor_green_decay_rate(tmp_path):
     """Re = 100, 50 x 50: the decay rate of max|u| over t in [0.1, 1] against
     the analytic -8 pi^2 / Re (the velocity decays as exp(-8 pi^2 t/Re)).
-    Measured on 17 Dec 2026: -0.20% (max|u|) and -0.55% (fitted amplitude);
-    the bound is 3 times the larger, rounded up: 1.7%."""
+    Measured at the default step (dt = 1e-3, late on 17 Dec 2026): +0.13%
+    (max|u|) and -0.43% (fitted amplitude); the bound is 3 times the larger,
+    rounded up: 1.3% (at METHOD.md's step, dt = 5e-4: -0.20% and -0.55%,
+    bound 1.7%)."""
     run_lmp(EXAMPLES / "taylor_green" / "in.taylor_green", tmp_path,
             {"n": 50, "tend": 1.0, "out": "tg.dat"})
     d = np.loadtxt(tmp_path / "tg.dat")
@@ -22,10 +24,10 @@ def test_taylor_green_decay_rate(tmp_path):
     m = (t >= 0.1) & (t <= 1.0 + 1e-9)
     exact = -8 * np.pi ** 2 / 100
     rate = np.polyfit(t[m], np.log(umax[m]), 1)[0]
-    assert abs(rate / exact - 1) < 0.017, rate
+    assert abs(rate / exact - 1) < 0.013, rate
     # the fitted Taylor-Green amplitude (less noisy than a maximum) agrees too
     rate_amp = np.polyfit(t[m], np.log(amp[m]), 1)[0]
-    assert abs(rate_amp / exact - 1) < 0.017, rate_amp
+    assert abs(rate_amp / exact - 1) < 0.013, rate_amp
 
 
 def test_serial_equals_two_ranks(tmp_path):
