@@ -142,9 +142,10 @@ def test_ellipse_in_shear_follows_jeffery(tmp_path):
     flow Omega depends on theta alone; once the start-up has decayed (t in
     [1, 2]) the measured Omega(theta(t)) is within 5% of Jeffery's, so a
     period (the integral of dtheta/Omega) is within 5% too, and its extremes
-    (theta = 0 and 90 deg) within the issue's 10%. Measured: 4% slow near
-    theta = 0 (with walls at 4 a: 10%; the flow-aligned ellipse feels the
-    confinement most), under 2% elsewhere."""
+    (theta = 0 and 90 deg) within the issue's 10%. Measured (largest
+    deviation over t in [1, 2] from the starts 0, 45, 90, 135 deg): 4.1%,
+    4.2%, 1.3%, 2.2%; slow near theta = 0 (with walls at 4 a: 10%; the
+    flow-aligned ellipse feels the confinement most)."""
     from concurrent.futures import ThreadPoolExecutor
 
     a, b, gamma, beta = 0.5, 0.25, 0.36, 6.0
