@@ -83,26 +83,18 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
                        "measured stable (Taylor-Green at Re 1 blows up at 0.7; doc/integration)",
                        arg[iarg + 1]);
       iarg += 2;
-    } else if (strcmp(key, "dt/reference") == 0) {
+    } else if (strcmp(key, "dt/reference") == 0 || strcmp(key, "dt/reference/viscous") == 0) {
+      // a coefficient > 0, or none (0: that reference off)
       need(1);
-      if (strcmp(arg[iarg + 1], "none") == 0) dt_reference = 0.0;
-      else {
-        dt_reference = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
-        if (!(dt_reference > 0.0))
-          error->all(FLERR, "Fix sph/tvf: dt/reference {} must be none or a coefficient > 0",
+      double c = 0.0;
+      if (strcmp(arg[iarg + 1], "none") != 0) {
+        c = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
+        if (!(c > 0.0))
+          error->all(FLERR, "Fix sph/tvf: {} {} must be none or a coefficient > 0", key,
                      arg[iarg + 1]);
       }
-      iarg += 2;
-    } else if (strcmp(key, "dt/reference/viscous") == 0) {
-      need(1);
-      visc_reference_given = 1;
-      if (strcmp(arg[iarg + 1], "none") == 0) dt_reference_visc = 0.0;
-      else {
-        dt_reference_visc = SPHSlipParse::finite(FLERR, "Fix sph/tvf", arg[iarg + 1], lmp);
-        if (!(dt_reference_visc > 0.0))
-          error->all(FLERR, "Fix sph/tvf: dt/reference/viscous {} must be none or a coefficient > 0",
-                     arg[iarg + 1]);
-      }
+      if (strcmp(key, "dt/reference") == 0) dt_reference = c;
+      else dt_reference_visc = c, visc_reference_given = 1;
       iarg += 2;
     } else if (strcmp(key, "bodyforce") == 0) {
       need(3);
