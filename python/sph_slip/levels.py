@@ -24,6 +24,11 @@ None means not measured at that level. The paper level (b/dx 20) was not
 run: its channel figure is the extrapolation's, and it is marked ``estimated``. The time step is
 the full stability limit on every level: halving it changed no error of the
 chart by more than 0.01 points of percent (Poiseuille 0.0911% vs 0.0909%).
+The chart was measured at METHOD.md's step (13 Dec 2026). At the default
+step since the night of 17 Dec (the acoustic coefficient doubled) the
+Jeffery figure is unchanged (its viscous limit binds) and the channel's
+b/dx 5 Y/d moved from 0.3326 to 0.3342, inside the fit's band of 0.0019
+(doc/accuracy_cost.rst); b/dx 7 and 10 were not re-run.
 """
 
 # res = b/dx of the ellipse; the deck examples/ellipse/in.ellipse maps
