@@ -31,9 +31,9 @@ static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 // default time-step coefficients: twice METHOD.md's acoustic limit (margin
-// >= 3.2 on the flagship family at b/dx 5), METHOD.md's viscous one: above
-// it a body that passes or presses near a wall gives density spikes or
-// stops (doc/integration.rst, "The default step")
+// >= 3.2 on the flagship family at b/dx 5), METHOD.md's viscous one: every
+// larger one tried stops a body pressed onto a wall (doc/integration.rst,
+// "The default step")
 static constexpr double DT_ACOUSTIC = 0.5;
 static constexpr double DT_VISCOUS = 0.125;
 // the reference step: METHOD.md's acoustic and viscous limits, so that a
