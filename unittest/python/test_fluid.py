@@ -32,12 +32,12 @@ def test_taylor_green_decay_rate(tmp_path):
 
 def test_serial_equals_two_ranks(tmp_path):
     """The same deck on 1 and 2 MPI ranks: kinetic energy after 200 steps
-    agrees to 1e-10 relative (only summation order differs). At METHOD.md's
-    step, so that one rank test runs its step-tied shift and reset (the
-    ellipse's rank test runs the default, above the reference step)."""
+    agrees to 1e-10 relative (only summation order differs). At the default
+    step, twice the reference step here (acoustic-bound: shift over the
+    reference, reset every 5 steps), so that one rank test runs that path
+    (the ellipse's rank test is viscous-bound: METHOD.md's step)."""
     deck = EXAMPLES / "taylor_green" / "in.taylor_green"
-    vars_ = {"n": 50, "tend": 0.1, "out": "tg.dat",     # dt = 5e-4: 200 steps
-             "fluid_opts": "dt/acoustic 0.25 dt/viscous 0.125"}
+    vars_ = {"n": 50, "tend": 0.2, "out": "tg.dat"}     # dt = 1e-3: 200 steps
     (tmp_path / "np1").mkdir()
     (tmp_path / "np2").mkdir()
     out1 = run_lmp(deck, tmp_path / "np1", vars_, np=1)
