@@ -176,7 +176,11 @@ void FixRigidEllipse::init()
   if (!has_slip)
     error->all(FLERR, "Fix rigid/ellipse {} needs a fix sph/slip on its group with 'surface {}'", id, id);
 
-  if (wallsph_on && wallbits) pair->add_contact(groupbit, wallbits);
+  contact = SPHContact();
+  if (wallsph_on && wallbits) {
+    contact.body = groupbit;
+    contact.walls = wallbits;    // near until post_force knows the gaps
+  }
 
   if (rho_s < 0.0) rho_s = pair->eos.rho0;    // neutrally buoyant
   mass = rho_s * M_PI * a * b;
@@ -430,7 +434,7 @@ void FixRigidEllipse::post_force(int /*vflag*/)
   double **x = atom->x, **f = atom->f;
   int *mask = atom->mask;
   imageint *image = atom->image;
-  double loc[4] = {0.0, 0.0, 0.0, (double) pair->contacts(igroup)}, tot[4];
+  double loc[4] = {0.0, 0.0, 0.0, (double) contact.pairs}, tot[4];
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     double u[3];
@@ -462,7 +466,7 @@ void FixRigidEllipse::post_force(int /*vflag*/)
     // a contact pair needs a body particle within the cutoff of a wall
     // particle: both lie inside their surfaces, so not before the gap is
     // below the cutoff; the skin covers the motion until the next step
-    pair->contact_near(groupbit, gapmin < pair->cut_global + neighbor->skin);
+    contact.near = gapmin < pair->cut_global + neighbor->skin;
   }
   const double *g = hub->gravity;
   acc[0] = (fsum[0] + fwall[0] + fext[0]) / mass + (bodyforce ? g[0] : 0.0);

@@ -19,6 +19,7 @@ FixStyle(rigid/ellipse,FixRigidEllipse);
 #define LMP_FIX_RIGID_ELLIPSE_H
 
 #include "fix.h"
+#include "sph_contact.h"
 #include "sph_surface.h"
 
 #include <vector>
@@ -46,6 +47,8 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   void surface_point(int, const double *, double *, double *, double &, double *, double *) override;
   double spin() const override { return omega; }
   double curvature(int) const override;
+  // its body-wall contact state, for pair sph/tvf
+  SPHContact *contact_state() { return &contact; }
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -71,6 +74,7 @@ class FixRigidEllipse : public Fix, public SPHSurface {
   double cm_given, eps, drep, umax_given, cm;
   int repulsion_on, repulsion_active;
   int wallsph_on, wallsph_active;    // body-wall SPH contact (METHOD 4.1)
+  SPHContact contact;
   double gap[2];            // gap to the first two walls
   double gapmin;            // smallest gap to any plane wall
   double spacing;           // lattice spacing of the body's particles

@@ -9,12 +9,14 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "fix_rigid_ellipse.h"
 #include "fix_sph_tvf.h"
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
+#include "sph_contact.h"
 #include "sph_slip_compat.h"
 #include "sph_slip_parse.h"
 #include "update.h"
@@ -47,8 +49,6 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   comm_reverse = 3;
   pb = -1.0;
   cut_global = 0.0;
-  contact_body = contact_wall = contact_near_bits = 0;
-  for (auto &n : ncontact) n = 0;
   kernel_type = SPHKernel::QUINTIC;
 }
 
@@ -199,7 +199,12 @@ void PairSPHTVF::init_style()
   fix_tvf = FixSPHTVF::find(lmp, "Pair style sph/tvf");
 
   kernel.set(kernel_type, domain->dimension, cut_global);
-  contact_body = contact_wall = contact_near_bits = 0;
+  // the bodies whose contact pairs this style evaluates (their fixes fill
+  // the states in their own init(), which runs after this)
+  contact_states.clear();
+  for (int i = 0; i < modify->nfix; i++)
+    if (auto body = dynamic_cast<FixRigidEllipse *>(modify->fix[i]))
+      contact_states.push_back(body->contact_state());
   gcache_valid = 0;
   SPHSlipCompat::request_pair_half(neighbor, this, instance_me);
 
@@ -254,13 +259,6 @@ double PairSPHTVF::init_one(int i, int j)
   return cut_global;
 }
 
-void PairSPHTVF::add_contact(int bodybits, int wallbits)
-{
-  contact_body |= bodybits;
-  contact_wall |= wallbits;
-  contact_near_bits |= bodybits;    // until its fix knows the gaps
-}
-
 double PairSPHTVF::max_viscosity() const
 {
   double emax = 0.0;
@@ -279,7 +277,15 @@ void PairSPHTVF::compute(int eflag, int vflag)
   const int nall = nlocal + atom->nghost;
   if (atom->nmax > nmax) grow(atom->nmax);
   const int newton = force->newton_pair;
-  for (auto &n : ncontact) n = 0;
+  // the contact pass: bodies near a wall, and the walls they can touch
+  int cbodies = 0, cwalls = 0;
+  for (auto c : contact_states) {
+    c->pairs = 0;
+    if (c->active()) {
+      cbodies |= c->body;
+      cwalls |= c->walls;
+    }
+  }
   const int dim = domain->dimension;
   // staged: the continuity pass of this step (same positions, same list)
   // left dW/dr / r of every pair: use it (bit-identical to recomputing it)
@@ -309,9 +315,11 @@ void PairSPHTVF::compute(int eflag, int vflag)
 #define SPH_TVF_EVAL(K)                                                   \
   if (dim == 2) { if (newton) { SPH_TVF_EVAL2(K, 1, 2) } else { SPH_TVF_EVAL2(K, 0, 2) } } \
   else { if (newton) { SPH_TVF_EVAL2(K, 1, 3) } else { SPH_TVF_EVAL2(K, 0, 3) } }          \
-  if ((contact_body & contact_near_bits) && contact_wall) {              \
-    if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal) : eval_contact<K, 0, 2>(nlocal); \
-    else newton ? eval_contact<K, 1, 3>(nlocal) : eval_contact<K, 0, 3>(nlocal);          \
+  if (cbodies) {                                                          \
+    if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal, cbodies, cwalls)                \
+                         : eval_contact<K, 0, 2>(nlocal, cbodies, cwalls);               \
+    else newton ? eval_contact<K, 1, 3>(nlocal, cbodies, cwalls)                         \
+                : eval_contact<K, 0, 3>(nlocal, cbodies, cwalls);                        \
   }
   switch (kernel.type) {
     case SPHKernel::QUINTIC: SPH_TVF_EVAL(SPHKernel::Quintic); break;
@@ -567,17 +575,18 @@ template <class K, int NEWTON, int DIM, int CONT> void PairSPHTVF::eval(int nloc
 /* ----------------------------------------------------------------------
    body-wall contact (METHOD 4.1), a pass of its own over the few boundary
    atoms so that the main loop stays as lean as before: pairs of one atom of
-   contact_body and one of contact_wall interact as if both were fluid, with
+   a body near a wall (bits in bodies) and one of a wall that body can touch
+   (its SPHContact's walls; all in walls) interact as if both were fluid, with
    their (extrapolated) pressures and their actual velocities; no continuity
    or transport terms (their density is the boundary fixes' business)
 ------------------------------------------------------------------------- */
 
-template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_contact(int nlocal)
+template <class K, int NEWTON, int DIM>
+void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
 {
   using L = Layout<DIM>;
   int *type = atom->type, *mask = atom->mask;
-  const int bodies = contact_body & contact_near_bits;
-  const int either = bodies | contact_wall;
+  const int either = bodies | walls;
   const double cutsq_g = cut_global * cut_global;
   const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
   const int inum = list->inum;
@@ -593,7 +602,13 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_contact(int nlocal
     const int *jlist = firstneigh[i];
     for (int jj = 0; jj < numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      if (!(ibody ? (mask[j] & contact_wall) : (mask[j] & bodies))) continue;
+      if (!(ibody ? (mask[j] & walls) : (mask[j] & bodies))) continue;
+      // the body's own state: a pair counts only with a wall of that body
+      const int bodybits = ibody ? ibody : (mask[j] & bodies);
+      SPHContact *c = nullptr;
+      for (auto s : contact_states)
+        if ((bodybits & s->body) && s->active()) c = s;
+      if (!c || !((ibody ? mask[j] : mask[i]) & c->walls)) continue;
       const double *aj = adata + (bigint) j * L::SIZE;
       double d[DIM], rsq = 0.0;
       for (int k = 0; k < DIM; k++) {
@@ -622,10 +637,7 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_contact(int nlocal
       if (evflag)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
                      d[1], DIM == 3 ? d[DIM - 1] : 0.0);
-      const int bodybits = ibody ? ibody : (mask[j] & bodies);
-      int ig = 0;
-      while (!((bodybits >> ig) & 1)) ig++;
-      ncontact[ig]++;
+      c->pairs++;
     }
   }
 }

@@ -22,7 +22,11 @@ PairStyle(sph/tvf,PairSPHTVF);
 #include "sph_kernel.h"
 #include "sph_simd.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
+
+struct SPHContact;
 
 class FixSPHTVF;
 
@@ -64,16 +68,6 @@ class PairSPHTVF : public Pair {
   double cut_global;
   double max_viscosity() const;
 
-  // body-wall contact (METHOD 4.1): boundary pairs with one atom in
-  // contact_body and the other in contact_wall interact as if both were
-  // fluid (pressure and viscous terms). The fixes that own the groups set
-  // the masks in their init(); init_style() clears them.
-  void add_contact(int bodybits, int wallbits);
-  // a body's fix says each step whether it is near enough a wall for a
-  // contact pair (gap < cutoff + skin); the contact pass skips far bodies
-  void contact_near(int bodybits, int near) { contact_near_bits = near ? (contact_near_bits | bodybits) : (contact_near_bits & ~bodybits); }
-  // contact pairs of the body group igroup this rank evaluated in the last compute
-  bigint contacts(int igroup) const { return ncontact[igroup]; }
   double **bgforce;    // background-pressure force per atom (local+ghost)
   double *lever;       // 2D lever torque of a boundary atom (local+ghost; see lever_torque)
 
@@ -117,8 +111,9 @@ class PairSPHTVF : public Pair {
   double *rhosum;
   int comm_mode;
   FixSPHTVF *fix_tvf;
-  int contact_body, contact_wall, contact_near_bits;
-  bigint ncontact[32];    // per group index (LAMMPS has at most 32 groups)
+  // body-wall contact (METHOD 4.1): the bodies' contact states (sph_contact.h),
+  // found in init_style(); their fixes own and update them
+  std::vector<SPHContact *> contact_states;
 
   // the records and accumulators (Layout<DIM>), with one padding record
   // and accumulator at index nall for the vectorised kernels
@@ -145,7 +140,7 @@ class PairSPHTVF : public Pair {
   template <int DIM> void scatter(int);
   template <class K, int NEWTON, int DIM, int CONT> void eval(int);
   template <class K, int NEWTON, int DIM> void eval_continuity();
-  template <class K, int NEWTON, int DIM> void eval_contact(int);
+  template <class K, int NEWTON, int DIM> void eval_contact(int, int, int);
   template <class K> void eval_density();
 };
 
