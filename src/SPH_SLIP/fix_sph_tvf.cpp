@@ -30,12 +30,13 @@ using namespace FixConst;
 static constexpr int NKICK = 7;
 static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
-// default time-step coefficients: twice METHOD.md's acoustic limit (margin
-// >= 3.2 on the flagship family at b/dx 5), METHOD.md's viscous one: every
-// larger one tried stops a body pressed onto a wall (doc/integration.rst,
-// "The default step")
+// default time-step coefficients: twice METHOD.md's limits 0.25 and 0.125, as
+// issue 12 asked. Margins: acoustic >= 3.2 on the flagship family at b/dx 5;
+// viscous 1.4 (the flagship at Re 1 runs 0.35, stops at 0.455), 1.6 for a
+// body pressed onto a wall at the scene's sound speed (doc/integration.rst,
+// "The default step"); dt/auto 0.5 gives METHOD.md's step exactly
 static constexpr double DT_ACOUSTIC = 0.5;
-static constexpr double DT_VISCOUS = 0.125;
+static constexpr double DT_VISCOUS = 0.25;
 // the reference step: METHOD.md's acoustic and viscous limits, so that a
 // run above METHOD.md's own step regularises as that step does
 static constexpr double DTREF_ACOUSTIC = 0.25;

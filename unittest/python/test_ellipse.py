@@ -44,8 +44,8 @@ def test_trajectory_serial_equals_two_and_four_ranks(tmp_path):
     spans three of them) to 1e-8 relative over 2000 steps, and X is
     continuous (unwrapped) through the crossing. Only the order of the
     floating-point sums differs between rank counts."""
-    vars_ = {"common": COMMON, "X0": 6.14, "Y0": 0.1, "theta0": 20.0, "tend": 0.625,
-             "traj": "traj.dat"}  # dt = 3.125e-4 (viscous): 2000 steps
+    vars_ = {"common": COMMON, "X0": 6.14, "Y0": 0.1, "theta0": 20.0, "tend": 1.25,
+             "traj": "traj.dat"}  # dt = 6.25e-4: 2000 steps
     runs = []
     for np_ in (1, 2, 4):
         wd = tmp_path / f"np{np_}"
@@ -108,10 +108,12 @@ def test_wall_interaction_keeps_the_ellipse_off_the_wall(tmp_path):
     # c = 10 U0 (csound 10): with the scene's own c = 40 the fluid in the gap
     # is four times stiffer and holds the body off the wall (min gap 0.050
     # with and without the interaction, measured): nothing to keep off.
-    # METHOD.md's step (dtac 0.25, dtvisc 0.125): pressed with 100 times its
-    # weight the body leaves a gap under one spacing, which no step holds for
-    # long (METHOD.md's stops at t = 1.9, dt/viscous 0.25 at t = 0.63;
-    # doc/integration.rst, "The default step")
+    # METHOD.md's step (dtac 0.25, dtvisc 0.125): at this soft c the fluid
+    # under the pressed body is far from weakly compressible (density
+    # deviation 6% at step 100, 29% by step 1400, fluid inside the body by
+    # step 1800) and no step holds it for long (METHOD.md's stops at t = 1.9,
+    # the default's at t = 0.63); at the scene's own c the same press runs to
+    # t = 8 at dt/viscous 0.4 (doc/integration.rst, "The default step")
     vars_ = {"common": COMMON, "beta": 1.1, "Lup": 100, "Y0": 0.0, "theta0": 30.0,
              "tend": 1.2, "traj": "traj.dat", "csound": 10.0, "dtac": 0.25, "dtvisc": 0.125}
     runs = {}
@@ -245,8 +247,8 @@ def test_viscous_bound_step_is_step_independent_above_the_reference(tmp_path):
     follow time, not steps. Where the viscous limit binds (here Re 1), the
     reference is METHOD.md's viscous step 0.125 h^2/nu (dt/reference/viscous,
     default 0.125): beta 1.1, slip 0.2 d on both walls, b/dx 5, from Y0 =
-    0.2 d; the body drifts to Y/d 0.145 by t = 8. dt/viscous 0.25 (twice
-    METHOD.md's) against METHOD.md's run, measured 17 Dec 2026:
+    0.2 d; the body drifts to Y/d 0.145 by t = 8. The default step (dt/viscous
+    0.25, twice METHOD.md's) against METHOD.md's run, measured 17 Dec 2026:
     with the acoustic reference alone (METHOD.md's step-tied shift and reset)
     Y/d moves by 5.4e-3, 8.9e-3, 1.14e-2 at t = 4, 6, 8; with the viscous
     reference by 6e-4, 2e-4, 7e-4 (a twin of METHOD.md's run started 1e-6 d
@@ -255,8 +257,8 @@ def test_viscous_bound_step_is_step_independent_above_the_reference(tmp_path):
     base = {"common": COMMON, "beta": 1.1, "Lup": 0.2, "Llo": 0.2, "Re": 1, "X0": 2.0,
             "Y0": 0.2, "theta0": 0.0, "tend": 8.0, "traj": "traj.dat"}
     cases = {"method": {"dtac": 0.25, "dtvisc": 0.125},
-             "double": {"dtvisc": 0.25},
-             "tied": {"dtvisc": 0.25, "fluid_opts": "dt/reference/viscous none"}}
+             "double": {},    # the default step, dt/viscous 0.25
+             "tied": {"fluid_opts": "dt/reference/viscous none"}}
     from concurrent.futures import ThreadPoolExecutor
 
     def one(name):

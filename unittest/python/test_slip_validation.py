@@ -295,7 +295,7 @@ def test_guard_off_divides_by_nothing_and_the_health_check_stops_it(tmp_path):
     density deviation at step 100; guard 0.5: 29.0%) is what the health check
     reports: with 'check 100 0.03 error' the run stops there with an ERROR
     naming the deviation, and no NaN reaches LAMMPS. At METHOD.md's step
-    (dtac 0.25, dtvisc 0.125; the viscous limit binds): at twice that step the guard-off
+    (dtac 0.25, dtvisc 0.125): at the default's twice that step the guard-off
     run stops at the drift check at t = 0.2 instead, before step 100."""
     from sph_slip import launch
     deck = tmp_path / "in.crowd"
@@ -317,7 +317,7 @@ def test_the_guard_limits_the_crowding_at_the_wall(tmp_path):
     at 0.70 against 2.37 without it (measured 17 Dec 2026, a ratio of 0.30);
     asserted: below half of the unguarded one, and the guard active. At
     METHOD.md's step (dtac 0.25, dtvisc 0.125), where it was measured: at
-    twice that step (dt/viscous 0.25) guard 0 stops at the drift check by
+    the default's twice that step guard 0 stops at the drift check by
     t = 0.2 (the guarded run: 0.61, doc/integration.rst)."""
     deck = tmp_path / "in.crowd"
     deck.write_text(CROWD_DECK)

@@ -214,7 +214,7 @@ def flagship(tmp_path_factory):
     """The real flagship deck for 64 steps with a dump every 20 (4 frames)."""
     wd = tmp_path_factory.mktemp("flagship")
     run_lmp(EXAMPLES / "ellipse" / "in.ellipse", wd,
-            {"common": EXAMPLES / "common" / "ellipse_channel.lmp", "tend": 0.02, "dump": 20})
+            {"common": EXAMPLES / "common" / "ellipse_channel.lmp", "tend": 0.04, "dump": 20})
     return wd
 
 

@@ -291,14 +291,14 @@ def test_run_stops_at_steady_state_and_segments_equal_one_run(tmp_path):
     tolerance it runs in segments to the time limit, and its trajectory
     equals that of one plain run to 1e-12."""
     common = dict(res=5, X0=2.0, Y0=0.2, theta0=20.0)
-    rest = runner.run_case(dict(common, tend=1.0), tmp_path / "rest",
-                           steady=dict(window=0.2, tol=1e3, check=0.1))
-    assert rest["stop"] == "steady"   # traj.dat every 100 steps = 0.03125: 6 samples a window
-    assert 0.4 - 1e-9 <= rest["time"] <= 0.5 + 1e-3, rest["time"]
-    flow = runner.run_case(dict(common, tend=0.3), tmp_path / "flow",
-                           steady=dict(window=0.1, tol=1e-12, check=0.05))
-    assert flow["stop"] == "time_limit" and abs(flow["time"] - 0.3) < 1e-3
-    plain = runner.run_case(dict(common, tend=0.3), tmp_path / "plain")
+    rest = runner.run_case(dict(common, tend=2.0), tmp_path / "rest",
+                           steady=dict(window=0.4, tol=1e3, check=0.2))
+    assert rest["stop"] == "steady"   # traj.dat every 100 steps = 0.0625: 6 samples a window
+    assert 0.8 - 1e-9 <= rest["time"] <= 1.0 + 1e-3, rest["time"]
+    flow = runner.run_case(dict(common, tend=0.6), tmp_path / "flow",
+                           steady=dict(window=0.2, tol=1e-12, check=0.1))
+    assert flow["stop"] == "time_limit" and abs(flow["time"] - 0.6) < 1e-3
+    plain = runner.run_case(dict(common, tend=0.6), tmp_path / "plain")
     a = np.loadtxt(tmp_path / "flow" / "traj.dat", comments="#")
     b = np.loadtxt(tmp_path / "plain" / "traj.dat", comments="#")
     # the segmented run prints the setup row once more per run command: compare by time
