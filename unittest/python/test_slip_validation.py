@@ -35,10 +35,11 @@ STARTUP_FB = 2 * NU / D ** 2          # U0 = fb d^2 / (2 nu) = 1
 # 97% (b = 0) and 92% (b = 0.2) of the steady centreline velocity.  They are
 # multiples of the 50-step output interval of the deck (50 dt = 1/64).
 STARTUP_TIMES = (0.125, 0.375, 0.75, 1.5)
-# Measured on 17 Dec 2026 (doc/studies/startup_couette.py): at most 0.082%
-# (b = 0, t = 1.5); the bound is 3 times that, rounded up. (The method's own
-# claim at Mach 0.1-0.14 is O(Ma^2) ~ 1-2%: a tenfold loss would still pass it.)
-STARTUP_TOL = 0.0025
+# Measured on 18 Dec 2026 at the default step (doc/studies/startup_couette.py):
+# at most 0.086% (b = 0, t = 1.5; 0.082% at METHOD.md's step, where the bound
+# was 0.25%); the bound is 3 times that, rounded up. (The method's own claim at
+# Mach 0.1-0.14 is O(Ma^2) ~ 1-2%: a tenfold loss would still pass it.)
+STARTUP_TOL = 0.0026
 
 
 @pytest.mark.parametrize("b", [0.0, 0.2])
