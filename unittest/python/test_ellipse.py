@@ -144,10 +144,12 @@ def test_ellipse_in_shear_follows_jeffery(tmp_path):
     flow Omega depends on theta alone; once the start-up has decayed (t in
     [1, 2]) the measured Omega(theta(t)) is within 5% of Jeffery's, so a
     period (the integral of dtheta/Omega) is within 5% too, and its extremes
-    (theta = 0 and 90 deg) within the issue's 10%. Measured (largest
-    deviation over t in [1, 2] from the starts 0, 45, 90, 135 deg): 4.1%,
-    4.2%, 1.3%, 2.2%; slow near theta = 0 (with walls at 4 a: 10%; the
-    flow-aligned ellipse feels the confinement most)."""
+    (theta = 0 and 90 deg) within the issue's 10%. Measured at the default
+    step (dt/viscous 0.25, late on 17 Dec 2026), largest deviation per start:
+    4.0% slow near theta = 175 deg (0 deg start; with walls at 4 a: 10%; the
+    flow-aligned ellipse feels the confinement most), 4.5% slow at 29 deg
+    (45 deg start), 1.2% and 2.4% fast (90 and 135 deg starts); at METHOD.md's
+    step 4.1%, 4.2%, 1.3% and 2.2%."""
     from concurrent.futures import ThreadPoolExecutor
 
     a, b, gamma, beta = 0.5, 0.25, 0.36, 6.0
