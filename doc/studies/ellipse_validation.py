@@ -12,7 +12,8 @@ Cases (unittest/python/decks/in.cylinder_couette and examples/ellipse/in.ellipse
   wall_on / wall_off  beta = 1.1, free slip on the upper wall, the ellipse
              pressed onto the lower wall by a force of 40, with and without the
              wall interaction, to t = 1.2, at METHOD.md's step (dtac 0.25,
-             dtvisc 0.125: the scene has no stable larger step)
+             dtvisc 0.125: at its soft csound 10 the scene has no stable larger step;
+             at the scene's own c the default runs, doc/integration.rst)
 
 Runs are resumable (a case that sph_slip.launch has cached, launch.json, is not re-run) and sequential.
 Writes doc/figures/ellipse_rotation.png, ellipse_jeffery.png, ellipse_wall.png and
@@ -43,8 +44,9 @@ CASES = {
                                             slip_opts="navier traction")),
     # csound 10 (c = 10 U0): the scene's own c = 40 holds the body off the wall with and without the interaction.
     # METHOD.md's step (dtac 0.25, dtvisc 0.125), as test_ellipse.py's wall-interaction test: pressed with
-    # 100 times its weight, the body needs it (at the default dtvisc 0.25 the run stops at the drift
-    # check at t = 0.63, doc/integration.rst "The default step")
+    # 100 times its weight at this soft c, the body needs it (at the default dtvisc 0.25 the run stops at
+    # the drift check at t = 0.63-0.66; at the scene's own c the default runs: doc/integration.rst "The
+    # default step")
     "wall_on": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2, csound=10.0,
                                dtac=0.25, dtvisc=0.125, body_opts="force 0 -40")),
     "wall_off": (FLAGSHIP, dict(beta=1.1, Lup=100, Y0=0, theta0=30, tend=1.2, csound=10.0,

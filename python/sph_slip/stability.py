@@ -76,7 +76,7 @@ VARIANTS = {
     "wall_off": ("wall interaction\noff", {"body_opts": WALL_OFF}),
     "kicked": ("density kicked\n(before 17 Dec)", {"fluid_opts": "density kicked"}),
 }
-# METHOD.md's time step coefficients (the fix's default acoustic one is twice it):
+# METHOD.md's time step coefficients (the fix's defaults are twice them):
 # the map is of METHOD.md's method, its dtfrac scenes in units of its step
 BASE = {"transport": "yes", "reset": 10, "chifac": 0, "dtac": 0.25, "dtvisc": 0.125}
 COMMON_VARIANTS = ["base", "kicked", "transport_no", "reset0", "reset1", "chi1", "transport_no_chi1"]

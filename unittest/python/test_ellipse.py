@@ -110,10 +110,11 @@ def test_wall_interaction_keeps_the_ellipse_off_the_wall(tmp_path):
     # with and without the interaction, measured): nothing to keep off.
     # METHOD.md's step (dtac 0.25, dtvisc 0.125): at this soft c the fluid
     # under the pressed body is far from weakly compressible (density
-    # deviation 6% at step 100, 29% by step 1400, fluid inside the body by
-    # step 1800) and no step holds it for long (METHOD.md's stops at t = 1.9,
-    # the default's at t = 0.63); at the scene's own c the same press runs to
-    # t = 8 at dt/viscous 0.4 (doc/integration.rst, "The default step")
+    # deviation 13% at step 100, 32% at step 200, a fluid atom inside the
+    # body at step 700, at this step), and no step holds it for long
+    # (METHOD.md's stops at t = 1.9, the default's at t = 0.63); within this
+    # test's t = 1.2 the interaction still keeps the body off the wall. At
+    # the scene's own c the default runs: the next test.
     vars_ = {"common": COMMON, "beta": 1.1, "Lup": 100, "Y0": 0.0, "theta0": 30.0,
              "tend": 1.2, "traj": "traj.dat", "csound": 10.0, "dtac": 0.25, "dtvisc": 0.125}
     runs = {}
@@ -135,6 +136,32 @@ def test_wall_interaction_keeps_the_ellipse_off_the_wall(tmp_path):
     assert on[:, 7].min() < dx                          # it did get within the repulsion range
     assert off[:, 7].min() < 0.0, off[:, 7].min()     # overlap without the interaction
     assert off[:, 9].max() == 0 and off[:, 10].max() == 0
+
+
+@pytest.mark.parametrize("factor", [1.0, 1.3])
+def test_pressed_ellipse_runs_at_the_default_step_with_its_sound_speed(tmp_path, factor):
+    """The press of the previous test (100 times the weight, beta 1.1, free
+    slip above) with the scene's own sound speed (c = 39.2, Mach with the
+    free-slip peak): the default step, and 1.3 times both of its
+    coefficients (issue 12's safety margin), run to t = 3 with the body
+    held off the wall by the interaction. Measured 18 Dec 2026 to t = 8:
+    gap >= 0.0452 at dt/viscous 0.125, 0.25, 0.325 and 0.4 (without the
+    interaction 0.0033); at c = 10 every step stops (doc/integration.rst,
+    "The default step")."""
+    dtac, dtvisc = 0.5 * factor, 0.25 * factor
+    wd = tmp_path / "run"
+    wd.mkdir()
+    out = run_lmp(FLAGSHIP, wd, {"common": COMMON, "beta": 1.1, "Lup": 100, "Y0": 0.0,
+                                 "theta0": 30.0, "tend": 3.0, "traj": "traj.dat",
+                                 "dtac": dtac, "dtvisc": dtvisc, "body_opts": "force 0 -40"})
+    assert "binding criterion: Mach" in out
+    m = re.search(r"timestep (\S+) = 1 x min\(acoustic (\S+), viscous (\S+),", out)
+    assert float(m.group(1)) == float(m.group(3))      # the viscous limit binds
+    on = _traj(wd / "traj.dat")
+    # ran to the end (traj.dat every 100 steps)
+    assert np.all(np.isfinite(on)) and 3.0 - on[-1, 0] < 100 * float(m.group(1)) + 1e-9
+    assert on[:, 7].min() > 0.0, on[:, 7].min()
+    assert on[:, 9].max() == 1 and on[:, 10].max() == 1  # pressed into the interaction's range
 
 
 def test_ellipse_in_shear_follows_jeffery(tmp_path):
@@ -233,8 +260,8 @@ def test_body_created_across_the_periodic_boundary(tmp_path, Le):
     for X0 in (2.0, 0.0):
         wd = tmp_path / f"X{X0:g}"
         wd.mkdir()
-        out = run_lmp(FLAGSHIP, wd, {"common": COMMON, "X0": X0, "Le": Le, "tend": 0.25,
-                                     "traj": "traj.dat"})
+        out = run_lmp(FLAGSHIP, wd, {"common": COMMON, "X0": X0, "Le": Le, "tend": 1.25,
+                                     "traj": "traj.dat"})    # dt = 6.25e-4: 2000 steps
         runs[X0] = (_traj(wd / "traj.dat"), re.search(r"(\d+) atoms in group body", out).group(1))
     (a, na), (b, nb) = runs[2.0], runs[0.0]
     assert na == nb and a.shape == b.shape and a.shape[0] >= 5

@@ -4,7 +4,9 @@ reproduces the scalar kernel over 1000 steps on a slip channel, on the
 flagship ellipse (b/dx 5, Re 10) and on periodic boxes in 2D and 3D (both
 kernel families, density diffusion, newton off, boundary atoms; 2 ranks);
 momentum of a periodic box is conserved to round-off as with the scalar
-kernel; bad values of the keywords and of SPH_SLIP_SIMD stop with a message.
+kernel; a box whose atoms and ghosts fill LAMMPS' per-atom arrays exactly
+(nall = nmax) too; bad values of the keywords and of SPH_SLIP_SIMD stop with
+a message.
 
 Per pair the variants do the scalar kernel's operations in the same order
 (no FMA contraction; src/SPH_SLIP/sph_simd.h). With simd/sum ordered the
@@ -163,9 +165,11 @@ BOXES = {
 
 
 def run_box(tmp_path, variant, scene, np=1, sum="lanes", **extra):
-    wd = tmp_path / f"{variant}-{sum}-{scene}-np{np}"
+    """scene: a name in BOXES, or (name, variables)."""
+    name, params = (scene, BOXES[scene]) if isinstance(scene, str) else scene
+    wd = tmp_path / f"{variant}-{sum}-{name}-np{np}"
     wd.mkdir(parents=True, exist_ok=True)
-    out = run_lmp(BOX, wd, dict(BOXES[scene], simd=variant, sum=sum, **extra), np=np)
+    out = run_lmp(BOX, wd, dict(params, simd=variant, sum=sum, **extra), np=np)
     assert f"Pair sph/tvf: pair kernel {variant} (" in out
     return out, np_load(wd / "state.dump")
 
@@ -181,6 +185,28 @@ def test_periodic_box_reproduces_scalar(tmp_path, variant, sum, scene):
     _, ref = run_box(tmp_path, "scalar", scene)
     _, got = run_box(tmp_path, variant, scene, sum=sum)
     assert_same(ref, got, range(2, 8), f"box {scene} {variant}", sum)
+
+
+# The 2D box at n = 122: 14884 atoms and 1500 ghosts (3 layers of a cutoff of
+# 3.3 dx with the skin), nall = 16384 = LAMMPS' first per-atom allocation
+# (nmax), so the vectorised kernels' padding record at index nall is the
+# first one past every per-atom array of LAMMPS (the bug found on 17 Dec 2026
+# read atom->type there).
+NMAX_BOX = {"dim": 2, "n": 122}
+
+
+@pytest.mark.parametrize("sum", SUMS)
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_nall_equal_to_nmax_reproduces_scalar(tmp_path, lammps_module, variant, sum):
+    lmp = lammps_module
+    lmp.commands_list([f"variable {k} index {v}" for k, v in dict(NMAX_BOX, nsteps=0, simd=variant,
+                                                                  out=str(tmp_path / "s0.dump")).items()])
+    lmp.file(str(BOX))
+    nall = lmp.extract_global("nlocal") + lmp.extract_global("nghost")
+    assert nall == lmp.extract_global("nmax") == 16384, (nall, lmp.extract_global("nmax"))
+    _, ref = run_box(tmp_path, "scalar", ("nmax", NMAX_BOX), nsteps=50)
+    _, got = run_box(tmp_path, variant, ("nmax", NMAX_BOX), nsteps=50, sum=sum)
+    assert_same(ref, got, range(2, 8), f"box nall = nmax {variant}", sum)
 
 
 @pytest.mark.parametrize("sum", SUMS)

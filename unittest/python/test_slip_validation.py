@@ -33,7 +33,7 @@ STARTUP_FB = 2 * NU / D ** 2          # U0 = fb d^2 / (2 nu) = 1
 # The slowest mode decays with nu lambda_1^2 = 2.47 (b = 0) and 1.73 (b = 0.2):
 # the four times run from the early, wall-free acceleration (u ~ fb t) to
 # 97% (b = 0) and 92% (b = 0.2) of the steady centreline velocity.  They are
-# multiples of the 50-step output interval of the deck (50 dt = 1/64).
+# multiples of the 50-step output interval of the deck (50 dt = 1/32).
 STARTUP_TIMES = (0.125, 0.375, 0.75, 1.5)
 # Measured on 18 Dec 2026 at the default step (doc/studies/startup_couette.py):
 # at most 0.086% (b = 0, t = 1.5; 0.082% at METHOD.md's step, where the bound
