@@ -126,6 +126,9 @@ FixRigidEllipse::FixRigidEllipse(LAMMPS *lmp, int narg, char **arg) :
 
 FixRigidEllipse::~FixRigidEllipse()
 {
+  // force is gone (nullptr) when LAMMPS itself shuts down
+  if (force)
+    if (auto p = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0))) p->forget_contact(&contact);
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(body);

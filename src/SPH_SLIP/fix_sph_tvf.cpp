@@ -32,9 +32,10 @@ static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 // default time-step coefficients: twice METHOD.md's limits 0.25 and 0.125, as
 // issue 12 asked. Margins: acoustic >= 3.2 on the flagship family at b/dx 5;
-// viscous 1.4 (the flagship at Re 1 runs 0.35, stops at 0.455), 1.6 for a
-// body pressed onto a wall at the scene's sound speed (doc/integration.rst,
-// "The default step"); dt/auto 0.5 gives METHOD.md's step exactly
+// viscous 1.3-1.4 (the flagship at Re 1 runs 0.325 at b/dx 10, 0.35 at b/dx
+// 5, stops at 0.455), 1.6 for a body pressed onto a wall at the scene's sound
+// speed (doc/integration.rst, "The default step"); dt/auto 0.5 gives
+// METHOD.md's step exactly
 static constexpr double DT_ACOUSTIC = 0.5;
 static constexpr double DT_VISCOUS = 0.25;
 // the reference step: METHOD.md's acoustic and viscous limits, so that a

@@ -259,6 +259,12 @@ double PairSPHTVF::init_one(int i, int j)
   return cut_global;
 }
 
+void PairSPHTVF::forget_contact(SPHContact *c)
+{
+  for (auto it = contact_states.begin(); it != contact_states.end();)
+    it = (*it == c) ? contact_states.erase(it) : it + 1;
+}
+
 double PairSPHTVF::max_viscosity() const
 {
   double emax = 0.0;

@@ -67,6 +67,9 @@ class PairSPHTVF : public Pair {
   double delta;       // density diffusion coefficient (delta-SPH), 0 = off
   double cut_global;
   double max_viscosity() const;
+  // a body's fix going away (unfix) drops its contact state, so that a run
+  // without init() (run N pre no) cannot reach it
+  void forget_contact(SPHContact *c);
 
   double **bgforce;    // background-pressure force per atom (local+ghost)
   double *lever;       // 2D lever torque of a boundary atom (local+ghost; see lever_torque)
