@@ -159,7 +159,8 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   time_integrate = 1;
   restart_global = 1;
   restart_peratom = 1;
-  comm_forward = 4;
+  // rho and the auxiliary velocity; its z component only in 3D (issue 14)
+  comm_forward = domain->dimension == 3 ? 4 : 3;
   if (check_every > 0) nevery = check_every;
   vector_flag = 1;
   size_vector = 8;
@@ -750,13 +751,14 @@ void FixSPHTVF::restart(char *buf)
 int FixSPHTVF::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/, int * /*pbc*/)
 {
   double *rho = atom->rho;
+  const int dim3 = domain->dimension == 3;
   int m = 0;
   for (int i = 0; i < n; i++) {
     const int j = list[i];
     buf[m++] = rho[j];
     buf[m++] = vaux[j][0];
     buf[m++] = vaux[j][1];
-    buf[m++] = vaux[j][2];
+    if (dim3) buf[m++] = vaux[j][2];
   }
   return m;
 }
@@ -764,13 +766,14 @@ int FixSPHTVF::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/
 void FixSPHTVF::unpack_forward_comm(int n, int first, double *buf)
 {
   double *rho = atom->rho;
+  const int dim3 = domain->dimension == 3;
   int m = 0;
   const int last = first + n;
   for (int i = first; i < last; i++) {
     rho[i] = buf[m++];
     vaux[i][0] = buf[m++];
     vaux[i][1] = buf[m++];
-    vaux[i][2] = buf[m++];
+    vaux[i][2] = dim3 ? buf[m++] : 0.0;    // 2D: no z velocity (enforce2d)
   }
 }
 
