@@ -437,7 +437,10 @@ void FixRigidEllipse::post_force(int /*vflag*/)
   double **x = atom->x, **f = atom->f;
   int *mask = atom->mask;
   imageint *image = atom->image;
-  double loc[4] = {0.0, 0.0, 0.0, (double) contact.pairs}, tot[4];
+  // force, torque, contact pairs and the slip sums of the surface: one
+  // reduction per step
+  const double *ss = slipfix->local_slip_sums();
+  double loc[6] = {0.0, 0.0, 0.0, (double) contact.pairs, ss[0], ss[1]}, tot[6];
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     double u[3];
@@ -446,7 +449,7 @@ void FixRigidEllipse::post_force(int /*vflag*/)
     loc[1] += f[i][1];
     loc[2] += (u[0] - xc[0]) * f[i][1] - (u[1] - xc[1]) * f[i][0] + pair->lever_torque(i);
   }
-  MPI_Allreduce(loc, tot, 4, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(loc, tot, 6, MPI_DOUBLE, MPI_SUM, world);
   wallsph_active = tot[3] > 0.0;
   const double ftm2v = force->ftm2v;
   fsum[0] = tot[0] * ftm2v;
@@ -460,7 +463,7 @@ void FixRigidEllipse::post_force(int /*vflag*/)
   // 2 A Omega: a spinning body would feel half its resistance). Remove it;
   // the circulation is the body's 2 A Omega plus that of the slip velocity.
   if (torque_correction) {
-    const double gamma = 2.0 * M_PI * a * b * omega + perimeter * slipfix->mean_slip_velocity();
+    const double gamma = 2.0 * M_PI * a * b * omega + perimeter * FixSPHSlip::mean_slip(tot + 4);
     tcorr = -eta_fluid * gamma;
     tsum += tcorr;
   }

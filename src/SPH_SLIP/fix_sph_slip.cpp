@@ -486,7 +486,7 @@ double FixSPHSlip::mean_slip_velocity()
 {
   double all[2];
   MPI_Allreduce(slipsum, all, 2, MPI_DOUBLE, MPI_SUM, world);
-  return all[1] > 0.0 ? all[0] / all[1] : 0.0;
+  return mean_slip(all);
 }
 
 /* ----------------------------------------------------------------------

@@ -58,6 +58,11 @@ class FixSPHSlip : public Fix, public SPHSurface {
   // length it stands for (slip_weight; last update, all ranks): times the
   // perimeter, the slip part of the surface circulation
   double mean_slip_velocity();
+  // the two local sums of mean_slip_velocity(), for a caller that reduces
+  // them with its own values (one reduction per step), and the mean of the
+  // reduced sums
+  const double *local_slip_sums() const { return slipsum; }
+  static double mean_slip(const double *all) { return all[1] > 0.0 ? all[0] / all[1] : 0.0; }
   double slip_weight(double depth, double kappa) const;
 
   // boundary densities raised to the floor since the last call (all ranks),
