@@ -329,3 +329,37 @@ def test_slurm_array_script_deals_every_case_to_one_task():
     r = subprocess.run(["bash", str(script), str(config)], cwd=root, env=dict(env, DRY_RUN="1"),
                        capture_output=True, text=True, timeout=60)
     assert r.returncode != 0 and "not a Slurm array task" in r.stderr
+
+
+# The reference study's parameter sets (METHOD.md section 1 and issue 15)
+STUDY_BETA = {1.1, 1.2, 1.4, 1.6, 1.8, 2.0}
+STUDY_RE = {1.0, 10.0}
+STUDY_SLIP = {
+    1: ("Lup", {0.0, 0.1, 0.2, 0.3, 0.4}),        # L_up = L_lo
+    2: ("Lup", {0.1, 0.2, 0.3, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0}),   # L_lo = 0
+    3: ("Le", {0.01, 0.05, 0.1, 0.5, 1.0}),      # no-slip walls
+}
+
+
+@pytest.mark.parametrize("scenario", [1, 2, 3])
+def test_study_configs_cover_the_reference_study(scenario):
+    """examples/sweep/study_scenario{1,2,3}.toml hold every parameter set of
+    the study's scenario once per start (several starts, METHOD.md: 'each
+    parameter set is started from several initial (X0, Y0, theta0)'), with
+    the walls of that scenario."""
+    cfg = EXAMPLES / "sweep" / f"study_scenario{scenario}.toml"
+    cases = sweep.expand(sweep.load_config(cfg))
+    key, values = STUDY_SLIP[scenario]
+    starts = {(c["X0"], c["Y0"], c["theta0"]) for c in cases}
+    assert len(starts) >= 3
+    sets = [(c["Re"], c["beta"], c[key]) for c in cases]
+    expected = {(re_, b, v) for re_ in STUDY_RE for b in STUDY_BETA for v in values}
+    assert set(sets) == expected
+    assert len(cases) == len(expected) * len(starts)       # every set from every start, once
+    for c in cases:
+        if scenario == 1:
+            assert c["Llo"] == c["Lup"]
+        elif scenario == 2:
+            assert c["Llo"] == 0.0
+        else:
+            assert c["Lup"] == 0.0 and c["Llo"] == 0.0
