@@ -55,7 +55,8 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
     staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0),
     dt_reference(DTREF_ACOUSTIC), dt_reference_visc(DTREF_VISCOUS), dtref_viscous(0), visc_reference_given(0), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
-    keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
+    keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0),
+    run_dev_max(0.0), run_dev_warned(0.0), run_dev_step(-1)
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
@@ -348,6 +349,8 @@ void FixSPHTVF::setup_pre_force(int /*vflag*/)
 
 void FixSPHTVF::setup(int /*vflag*/)
 {
+  run_dev_max = run_dev_warned = 0.0;
+  run_dev_step = -1;
   if (keep_boundary_rho) {
     double *rho = atom->rho;
     int *mask = atom->mask;
@@ -602,12 +605,19 @@ void FixSPHTVF::end_of_step()
   const bigint ncross = wall_crossings(deepest, wall);
   const double h = pair->kernel.h;
   std::vector<std::string> msgs;
-  if (dev > check_limit && check_due(dev, warned_rho))
+  if (dev > run_dev_max) {
+    run_dev_max = dev;
+    run_dev_step = update->ntimestep;
+    for (int k = 0; k < 3; k++) run_dev_where[k] = where[k];
+  }
+  if (dev > check_limit && check_due(dev, warned_rho)) {
+    run_dev_warned = MAX(run_dev_warned, dev);
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
         "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the flow is no longer weakly "
         "compressible (raise the sound speed or lower the time step; see doc/stability)",
         id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit));
+  }
   if (check_due((double) ncross, warned_cross))
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: {} fluid atom(s) beyond the plane of wall fix sph/slip {}, the "
@@ -625,6 +635,21 @@ void FixSPHTVF::end_of_step()
           id, update->ntimestep, nb, b->id, FixSPHSlip::RHO_FLOOR, 1.0 - FixSPHSlip::RHO_FLOOR));
   }
   check_report(msgs);
+}
+
+// the largest deviation of the run's checks when no warning showed it (a
+// second peak below twice the first warning is otherwise never reported)
+void FixSPHTVF::post_run()
+{
+  if (check_every <= 0 || !(run_dev_max > check_limit) || !(run_dev_max > run_dev_warned)) return;
+  if (comm->me == 0)
+    error->warning(FLERR,
+                   "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
+                   "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the largest deviation of this "
+                   "run's checks, not reported before (a warning repeats only when its value has "
+                   "doubled; see doc/fix_sph_tvf)",
+                   id, run_dev_step, 100.0 * run_dev_max, run_dev_where[0], run_dev_where[1],
+                   run_dev_where[2], 100.0 * check_limit);
 }
 
 void FixSPHTVF::check_report(const std::vector<std::string> &findings)

@@ -48,6 +48,7 @@ class FixSPHTVF : public Fix {
   void end_of_step() override;
   void reset_dt() override;
   double compute_vector(int) override;
+  void post_run() override;
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -114,6 +115,11 @@ class FixSPHTVF : public Fix {
   double check_limit;    // largest accepted |rho/rho0 - 1| of a fluid atom
   int check_action;      // warn or stop
   double warned_rho;     // last reported deviation / crossing count
+  // the largest density deviation the checks of this run saw, where and when,
+  // and the largest one a warning reported: post_run() reports a larger one
+  // (warnings repeat only when a value has doubled)
+  double run_dev_max, run_dev_warned, run_dev_where[3];
+  bigint run_dev_step;
   double warned_cross;
 
   void save_kick();

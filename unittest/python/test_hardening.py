@@ -221,3 +221,61 @@ def test_fluid_and_body_momentum_balance_the_outside_forces(tmp_path):
     assert abs(b["dP"]) > 0.01 * b["scale"]          # the flow did start: something to balance
     assert b["relative"] < 1e-10 and b["relative_y"] < 1e-10, b
     assert b["warnings"] == 0 and b["repulsion"] == 0
+
+
+HIDDEN_PEAK_DECK = """\
+# start-up Poiseuille (channel.lmp): the density deviation grows slowly
+# from the start; the check every 10 steps at a limit it passes late
+variable        d equal 1.0
+variable        dx equal 0.05
+variable        Lx equal 0.5
+variable        c equal 10.0
+variable        nu equal 1.0
+variable        fb equal 2.0
+variable        Llo equal 0.0
+variable        Lup equal 0.0
+variable        vup equal 0.0
+variable        reset equal 10
+variable        dtfrac equal 1.0
+variable        check string "10 ${limit} warn"
+include         ${common}
+thermo_style    custom step f_tvf[2]
+thermo_modify   format float %.10g
+thermo          10
+run             1500
+"""
+
+
+@pytest.mark.parametrize("limit", [1.0e-4, 1.2e-4, 2.0e-4])
+def test_the_log_shows_the_largest_density_deviation_of_the_checks(tmp_path, limit):
+    """A density warning repeats only when its value has doubled, so a peak
+    between one and two times the last warning went unreported (the
+    flagship example's wall passage: 3.04% then 6.07% unseen). At the end of
+    a run fix sph/tvf now warns with the largest deviation its checks saw
+    when no warning showed it. Asserted: the largest value the warnings and
+    the tooling's health summary report equals the largest deviation the
+    checks saw (f_tvf[2] at every check step, to the 4 significant digits
+    printed). Limits 1e-4 and 1.2e-4: the first warning at 0.0101% and
+    0.0122%, the largest, 0.0135% at step 1360, below twice either (measured
+    18 Dec 2026): one line at the end says so. 2e-4, above every value: no
+    warning at all."""
+    deck = tmp_path / "in.peak"
+    deck.write_text(HIDDEN_PEAK_DECK)
+    out = run_lmp(deck, tmp_path, {"common": EXAMPLES / "common" / "channel.lmp", "limit": limit})
+    rows = []
+    log = (tmp_path / "log.lammps").read_text()
+    for block in log.split("Step ")[1:]:
+        for line in block.split("Loop time")[0].splitlines()[1:]:
+            v = line.split()      # warnings come between the thermo lines
+            if len(v) == 2 and v[0].isdigit():
+                rows.append((int(v[0]), float(v[1])))
+    seen = max(dev for step, dev in rows if step % 10 == 0)
+    found = [f for f in runner.parse_health(out) if f["kind"] == "density"]
+    if seen <= limit:
+        assert not found, found
+        return
+    reported = max(f["value"] for f in found)
+    assert abs(reported - 100.0 * seen) <= 5e-4 * 100.0 * seen, (reported, 100.0 * seen)
+    first = found[0]["value"]
+    extra = [f for f in found if "not reported before" in f["line"]]
+    assert len(extra) == (1 if 100.0 * seen <= 2.0 * first else 0), found
