@@ -13,10 +13,18 @@
 #                             summary in <dir>/san-logs (SAN_CASES=regex: only
 #                             the matching case names; SAN_PYTESTS="test_a
 #                             test_b": other Python test files)
+#   cmake/sanitize.sh suite   build, then the whole test suite (the CTest
+#                             entries of cmake/run_tests.sh: GoogleTest and
+#                             every unittest/python/test_*.py), one entry at a
+#                             time, under the sanitizers; see
+#                             cmake/sanitize_suite.sh for its variables
 # Afterwards:  source <dir>/env-asan.sh  (lmp, liblammps, Python module,
 # ASAN_OPTIONS/UBSAN_OPTIONS; SPH_SLIP_SAN_PRELOAD for python3, see below)
 # See doc/sanitizers.rst.
 set -euo pipefail
+# the whole script is one block: bash reads it completely before running it, so
+# editing this file while a run is going does not change that run
+{
 root=$(cd "$(dirname "$0")/.." && pwd)
 SPH_SLIP_PYTHON=${SPH_SLIP_PYTHON:-/usr/bin/python3}
 export SPH_SLIP_BUILD=${SPH_SLIP_ASAN_BUILD:-$root/build-asan}
@@ -39,7 +47,13 @@ CACHE
 # the cache file's content is part of build.sh's configure signature this way
 export SPH_SLIP_CMAKE_ARGS="-C $cache -D SPH_SLIP_SANITIZE=$(md5sum < "$cache" | cut -c1-8) ${SPH_SLIP_CMAKE_ARGS:-}"
 
-if [ -z "${LAMMPS_DIR:-}" ] && [ -f "$root/build/lammps-debian/tree/src/version.h" ]; then
+# the LAMMPS tree: the one this build directory was made from (its stamp), else
+# the Debian tree the normal build has unpacked; a different tree would make
+# build.sh start the copy (and a 40-minute build) afresh
+stamp_tree=$(sed -n 's/^\(.*\) [0-9]*$/\1/p' "$SPH_SLIP_BUILD/lammps/.sph_slip_source" 2>/dev/null || true)
+if [ -z "${LAMMPS_DIR:-}" ] && [ -n "$stamp_tree" ] && [ -f "$stamp_tree/src/version.h" ]; then
+  export LAMMPS_DIR=$stamp_tree
+elif [ -z "${LAMMPS_DIR:-}" ] && [ -f "$root/build/lammps-debian/tree/src/version.h" ]; then
   export LAMMPS_DIR=$root/build/lammps-debian/tree   # read only, never changed
 fi
 "$root/cmake/build.sh"
@@ -65,7 +79,109 @@ export SPH_SLIP_SAN_PRELOAD="$libasan $libstdcxx"
 ENV
 echo "[sph_slip] sanitized build ready: source $SPH_SLIP_BUILD/env-asan.sh"
 
-[ "${1:-}" = run ] || exit 0
+case "${1:-}" in
+  run|suite) ;;
+  *) exit 0 ;;
+esac
+if [ "$1" = suite ]; then
+# ---------------------------------------------------------------------------
+# the whole suite: the CTest entries of cmake/run_tests.sh (the same
+# unittest/CMakeLists.txt, configured in <dir>/unittest against the sanitized
+# build), run one at a time with ctest -R '^entry$' -V. The entries' environment
+# adds to run_tests.sh's: ASAN_OPTIONS/UBSAN_OPTIONS of env-asan.sh with
+# log_path, so that a report of any process (the pytest process, an lmp
+# subprocess whose output a test captures, an mpirun rank) lands in a file
+# <dir>/san-suite/reports/<entry>/{asan,ubsan}.<pid>; LD_PRELOAD (libasan,
+# libstdc++) for the unsanitized python3; PYTEST_ADDOPTS="-s -rfEs" (no output
+# capture: a report that stops the interpreter is not swallowed).
+#   SAN_SUITE=regex        only the entries matching it (ctest names, e.g.
+#                          'python\.(ellipse|hardening)$'); the summary is appended to
+#   SAN_SUITE_SKIP=regex   leave out the entries matching it
+#   SAN_SUITE_TIMEOUT=s    per-entry CTest timeout (default 12000: the
+#                          CMakeLists' 3000 s are sized for the optimised
+#                          build; set in the generated CTestTestfile.cmake)
+#   touch <dir>/san-suite/STOP   stop before the next entry
+# Summary: <dir>/san-suite/summary.txt, one line per entry: passed, failed,
+# skipped, errors, wall seconds, ctest's result, sanitizer reports.
+source "$SPH_SLIP_BUILD/env-asan.sh"
+out=$SPH_SLIP_BUILD/san-suite
+mkdir -p "$out/reports"
+rm -f "$out/STOP"
+summary=$out/summary.txt
+commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo '?')
+dirty=$(git -C "$root" status --porcelain --untracked-files=no 2>/dev/null | head -c1)
+vnum=$(sed -n 's/^.* \([0-9]*\)$/\1/p' "$SPH_SLIP_BUILD/lammps/.sph_slip_source")
+ut=$SPH_SLIP_BUILD/unittest
+tree_env="PATH=$PATH;LD_LIBRARY_PATH=$LD_LIBRARY_PATH;PYTHONPATH=$PYTHONPATH;SPH_SLIP_LMP=$SPH_SLIP_LMP;SPH_SLIP_ROOT=$root"
+tree_env="$tree_env;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+tree_env="$tree_env;OMPI_MCA_btl_vader_single_copy_mechanism=none"
+# the report directory of an entry is set per entry below (@ENTRY@)
+tree_env="$tree_env;ASAN_OPTIONS=$ASAN_OPTIONS:log_path=$out/reports/@ENTRY@/asan"
+tree_env="$tree_env;UBSAN_OPTIONS=$UBSAN_OPTIONS:log_path=$out/reports/@ENTRY@/ubsan"
+tree_env="$tree_env;LD_PRELOAD=$SPH_SLIP_SAN_PRELOAD;PYTEST_ADDOPTS=-s -rfEs"
+# a test build configured from another checkout's unittest/ is generated: redo it
+if [ -f "$ut/CMakeCache.txt" ] && ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$root/unittest" "$ut/CMakeCache.txt"; then
+  rm -rf "$ut"
+fi
+launcher=()
+command -v ccache >/dev/null && launcher=(-D CMAKE_CXX_COMPILER_LAUNCHER=ccache)
+{ cmake -S "$root/unittest" -B "$ut" -D CMAKE_BUILD_TYPE=Release \
+    -D CMAKE_CXX_FLAGS_RELEASE="-O1 -g $san" -D CMAKE_EXE_LINKER_FLAGS="$san" \
+    -D LAMMPS_SOURCE_DIR="$SPH_SLIP_BUILD/lammps/src" -D LAMMPS_BINARY_DIR="$SPH_SLIP_BUILD/lammps-build" \
+    -D LAMMPS_VERSION_NUMBER="$vnum" -D SPH_SLIP_PYTHON="$SPH_SLIP_PYTHON" \
+    -D SPH_SLIP_ENV="$tree_env" "${launcher[@]}" &&
+  cmake --build "$ut" -j "${SPH_SLIP_JOBS:-1}"; } > "$out/unittest-build.log" 2>&1 \
+  || { tail -n 30 "$out/unittest-build.log"; echo "[sph_slip] ERROR: test build failed" >&2; exit 1; }
+# per entry: its own report directory; the timeout raised for -O1 + ASan
+python_timeout=${SAN_SUITE_TIMEOUT:-12000}
+ctf=$ut/CTestTestfile.cmake
+sed -i -e "s/TIMEOUT \"[0-9]*\"/TIMEOUT \"$python_timeout\"/" "$ctf"
+mapfile -t entries < <(cd "$ut" && ctest -N | sed -n 's/^ *Test *#[0-9]*: *//p')
+{ echo "# $(date -u '+%F %T') commit $commit${dirty:+ (working tree changed)}${SAN_SUITE:+ SAN_SUITE=$SAN_SUITE}${SAN_SUITE_SKIP:+ SAN_SUITE_SKIP=$SAN_SUITE_SKIP}, timeout ${python_timeout} s"
+  printf '%-32s %6s %6s %7s %6s %8s  %-8s %s\n' entry passed failed skipped errors wall_s ctest sanitizer; } >> "$summary"
+nbad=0
+set +e +o pipefail     # the greps below find nothing in many logs
+for e in "${entries[@]}"; do
+  [ -n "${SAN_SUITE:-}" ] && ! [[ $e =~ $SAN_SUITE ]] && continue
+  [ -n "${SAN_SUITE_SKIP:-}" ] && [[ $e =~ $SAN_SUITE_SKIP ]] && continue
+  if [ -e "$out/STOP" ]; then echo "# stopped before $e ($out/STOP)" >> "$summary"; break; fi
+  rep=$out/reports/$e
+  rm -rf "$rep"; mkdir -p "$rep"
+  # the entry's own report directory in its environment
+  sed -i -e "s#$out/reports/[^/]*/\(asan\|ubsan\)#$rep/\1#g" "$ctf"
+  log=$out/$e.out
+  t0=$(date +%s.%N)
+  rc=0
+  (cd "$ut" && ctest -R "^${e//./\\.}\$" -V) > "$log" 2>&1 || rc=$?
+  wall=$(echo "$(date +%s.%N) - $t0" | bc)
+  # counts: pytest's last summary line, or GoogleTest's PASSED/FAILED lines
+  line=$(grep -E '^([0-9]+: )?[= ]*[0-9]+ (passed|failed|skipped|error|errors|deselected|xfailed|xpassed)\b.* in [0-9.]+s' "$log" | tail -n1 || true)
+  cnt() { echo "$line" | grep -oE "[0-9]+ $1" | head -n1 | cut -d' ' -f1; }
+  p=$(cnt passed); f=$(cnt failed); s=$(cnt skipped); er=$(cnt 'errors?')
+  if [ -z "$line" ] && grep -q '^[0-9]*: \[==========\]' "$log"; then
+    p=$(sed -n 's/^[0-9]*: \[  PASSED  \] \([0-9]*\) tests\?\..*/\1/p' "$log" | tail -n1)
+    f=$(sed -n 's/^[0-9]*: \[  FAILED  \] \([0-9]*\) tests\?, listed.*/\1/p' "$log" | tail -n1)
+  fi
+  ctres=$(grep -oE 'tests passed, [0-9]+ tests failed' "$log" | tail -n1)
+  case "$ctres" in *" 0 tests failed") ctres=Passed ;; "") ctres="rc=$rc" ;; *) ctres=Failed ;; esac
+  grep -qF '***Timeout' "$log" && ctres=Timeout
+  nrep=$(find "$rep" -type f | wc -l)
+  inlog=$(grep -cE 'ERROR: AddressSanitizer|runtime error:|LeakSanitizer' "$log" || true)
+  what=none
+  [ "$nrep" -gt 0 ] || [ "$inlog" -gt 0 ] && what="REPORT(files $nrep, lines in output $inlog)"
+  [ "$what" = none ] && [ "$ctres" = Passed ] || nbad=$((nbad + 1))
+  printf '%-32s %6s %6s %7s %6s %8.0f  %-8s %s\n' "$e" "${p:-0}" "${f:-0}" "${s:-0}" "${er:-0}" "$wall" "$ctres" "$what" \
+    | tee -a "$summary"
+  for r in "$rep"/*; do
+    [ -f "$r" ] || continue
+    { echo "    ${r#$out/}:"; grep -E -A14 'ERROR: AddressSanitizer|runtime error:|LeakSanitizer' "$r" | head -n 30 | sed 's/^/    /'; } \
+      | tee -a "$summary"
+  done
+done
+echo "[sph_slip] sanitized suite: $nbad entries not clean or not passed; summary: $summary"
+[ "$nbad" -eq 0 ]
+exit
+fi
 
 # ---------------------------------------------------------------------------
 # the runs. A case is clean when it exits as expected and its output holds no
@@ -172,3 +288,5 @@ done
 
 echo "[sph_slip] sanitizer runs: $nfail not clean; summary: $summary"
 [ "$nfail" -eq 0 ]
+exit
+}
