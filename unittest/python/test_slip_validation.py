@@ -35,10 +35,11 @@ STARTUP_FB = 2 * NU / D ** 2          # U0 = fb d^2 / (2 nu) = 1
 # 97% (b = 0) and 92% (b = 0.2) of the steady centreline velocity.  They are
 # multiples of the 50-step output interval of the deck (50 dt = 1/64).
 STARTUP_TIMES = (0.125, 0.375, 0.75, 1.5)
-# Measured on 17 Dec 2026 (doc/studies/startup_couette.py): at most 0.082%
-# (b = 0, t = 1.5); the bound is 3 times that, rounded up. (The method's own
-# claim at Mach 0.1-0.14 is O(Ma^2) ~ 1-2%: a tenfold loss would still pass it.)
-STARTUP_TOL = 0.0025
+# Measured on 18 Dec 2026 at the default step (doc/studies/startup_couette.py):
+# at most 0.086% (b = 0, t = 1.5; 0.082% at METHOD.md's step, where the bound
+# was 0.25%); the bound is 3 times that, rounded up. (The method's own claim at
+# Mach 0.1-0.14 is O(Ma^2) ~ 1-2%: a tenfold loss would still pass it.)
+STARTUP_TOL = 0.0026
 
 
 @pytest.mark.parametrize("b", [0.0, 0.2])
@@ -295,7 +296,7 @@ def test_guard_off_divides_by_nothing_and_the_health_check_stops_it(tmp_path):
     density deviation at step 100; guard 0.5: 29.0%) is what the health check
     reports: with 'check 100 0.03 error' the run stops there with an ERROR
     naming the deviation, and no NaN reaches LAMMPS. At METHOD.md's step
-    (dtac 0.25, dtvisc 0.125; the viscous limit binds): at twice that step the guard-off
+    (dtac 0.25, dtvisc 0.125): at the default's twice that step the guard-off
     run stops at the drift check at t = 0.2 instead, before step 100."""
     from sph_slip import launch
     deck = tmp_path / "in.crowd"
@@ -317,7 +318,7 @@ def test_the_guard_limits_the_crowding_at_the_wall(tmp_path):
     at 0.70 against 2.37 without it (measured 17 Dec 2026, a ratio of 0.30);
     asserted: below half of the unguarded one, and the guard active. At
     METHOD.md's step (dtac 0.25, dtvisc 0.125), where it was measured: at
-    twice that step (dt/viscous 0.25) guard 0 stops at the drift check by
+    the default's twice that step guard 0 stops at the drift check by
     t = 0.2 (the guarded run: 0.61, doc/integration.rst)."""
     deck = tmp_path / "in.crowd"
     deck.write_text(CROWD_DECK)
