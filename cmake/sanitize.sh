@@ -88,12 +88,15 @@ if [ "$1" = suite ]; then
 # the whole suite: the CTest entries of cmake/run_tests.sh (the same
 # unittest/CMakeLists.txt, configured in <dir>/unittest against the sanitized
 # build), run one at a time with ctest -R '^entry$' -V. The entries' environment
-# adds to run_tests.sh's: ASAN_OPTIONS/UBSAN_OPTIONS of env-asan.sh with
-# log_path, so that a report of any process (the pytest process, an lmp
-# subprocess whose output a test captures, an mpirun rank) lands in a file
-# <dir>/san-suite/reports/<entry>/{asan,ubsan}.<pid>; LD_PRELOAD (libasan,
-# libstdc++) for the unsanitized python3; PYTEST_ADDOPTS="-s -rfEs" (no output
-# capture: a report that stops the interpreter is not swallowed).
+# adds to run_tests.sh's: ASAN_OPTIONS of env-asan.sh with log_path, so that an
+# ASan report of any process (the pytest process, an lmp subprocess whose
+# output a test captures, an mpirun rank) lands in a file
+# <dir>/san-suite/reports/<entry>/asan.<pid>; UBSAN_OPTIONS of env-asan.sh
+# (GCC 12's ASan+UBSan runtime prints UBSan reports on stderr whatever
+# log_path says: in the entry's log for the pytest process, in what the test
+# captures for a subprocess, which then stops with exit code 1); LD_PRELOAD
+# (libasan, libstdc++) for the unsanitized python3; PYTEST_ADDOPTS="-s -rfEs"
+# (no output capture: a report that stops the interpreter is not swallowed).
 #   SAN_SUITE=regex        only the entries matching it (ctest names, e.g.
 #                          'python\.(ellipse|hardening)$'); the summary is appended to
 #   SAN_SUITE_SKIP=regex   leave out the entries matching it
@@ -117,7 +120,7 @@ tree_env="$tree_env;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OM
 tree_env="$tree_env;OMPI_MCA_btl_vader_single_copy_mechanism=none"
 # the report directory of an entry is set per entry below (@ENTRY@)
 tree_env="$tree_env;ASAN_OPTIONS=$ASAN_OPTIONS:log_path=$out/reports/@ENTRY@/asan"
-tree_env="$tree_env;UBSAN_OPTIONS=$UBSAN_OPTIONS:log_path=$out/reports/@ENTRY@/ubsan"
+tree_env="$tree_env;UBSAN_OPTIONS=$UBSAN_OPTIONS"
 tree_env="$tree_env;LD_PRELOAD=$SPH_SLIP_SAN_PRELOAD;PYTEST_ADDOPTS=-s -rfEs"
 # a test build configured from another checkout's unittest/ is generated: redo it
 if [ -f "$ut/CMakeCache.txt" ] && ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$root/unittest" "$ut/CMakeCache.txt"; then
@@ -148,7 +151,7 @@ for e in "${entries[@]}"; do
   rep=$out/reports/$e
   rm -rf "$rep"; mkdir -p "$rep"
   # the entry's own report directory in its environment
-  sed -i -e "s#$out/reports/[^/]*/\(asan\|ubsan\)#$rep/\1#g" "$ctf"
+  sed -i -e "s#$out/reports/[^/]*/asan#$rep/asan#g" "$ctf"
   log=$out/$e.out
   t0=$(date +%s.%N)
   rc=0
