@@ -32,9 +32,10 @@ static constexpr int NRESTART = 3 + NKICK;
 enum { CHECK_WARN = 0, CHECK_ERROR = 1 };    // CHECK_ERROR: see check_stops()
 // default time-step coefficients: twice METHOD.md's limits 0.25 and 0.125, as
 // issue 12 asked. Margins: acoustic >= 3.2 on the flagship family at b/dx 5;
-// viscous 1.4 (the flagship at Re 1 runs 0.35, stops at 0.455), 1.6 for a
-// body pressed onto a wall at the scene's sound speed (doc/integration.rst,
-// "The default step"); dt/auto 0.5 gives METHOD.md's step exactly
+// viscous 1.3-1.4 (the flagship at Re 1 runs 0.325 at b/dx 10, 0.35 at b/dx
+// 5, stops at 0.455), 1.6 for a body pressed onto a wall at the scene's sound
+// speed (doc/integration.rst, "The default step"); dt/auto 0.5 gives
+// METHOD.md's step exactly
 static constexpr double DT_ACOUSTIC = 0.5;
 static constexpr double DT_VISCOUS = 0.25;
 // the reference step: METHOD.md's acoustic and viscous limits, so that a
@@ -54,7 +55,8 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
     staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0),
     dt_reference(DTREF_ACOUSTIC), dt_reference_visc(DTREF_VISCOUS), dtref_viscous(0), visc_reference_given(0), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
-    keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0)
+    keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0),
+    run_dev_max(0.0), run_dev_warned(0.0), run_dev_step(-1)
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
@@ -158,7 +160,8 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   time_integrate = 1;
   restart_global = 1;
   restart_peratom = 1;
-  comm_forward = 4;
+  // rho and the auxiliary velocity; its z component only in 3D (issue 14)
+  comm_forward = domain->dimension == 3 ? 4 : 3;
   if (check_every > 0) nevery = check_every;
   vector_flag = 1;
   size_vector = 8;
@@ -346,6 +349,8 @@ void FixSPHTVF::setup_pre_force(int /*vflag*/)
 
 void FixSPHTVF::setup(int /*vflag*/)
 {
+  run_dev_max = run_dev_warned = 0.0;
+  run_dev_step = -1;
   if (keep_boundary_rho) {
     double *rho = atom->rho;
     int *mask = atom->mask;
@@ -600,12 +605,19 @@ void FixSPHTVF::end_of_step()
   const bigint ncross = wall_crossings(deepest, wall);
   const double h = pair->kernel.h;
   std::vector<std::string> msgs;
-  if (dev > check_limit && check_due(dev, warned_rho))
+  if (dev > run_dev_max) {
+    run_dev_max = dev;
+    run_dev_step = update->ntimestep;
+    for (int k = 0; k < 3; k++) run_dev_where[k] = where[k];
+  }
+  if (dev > check_limit && check_due(dev, warned_rho)) {
+    run_dev_warned = MAX(run_dev_warned, dev);
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
         "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the flow is no longer weakly "
         "compressible (raise the sound speed or lower the time step; see doc/stability)",
         id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit));
+  }
   if (check_due((double) ncross, warned_cross))
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: {} fluid atom(s) beyond the plane of wall fix sph/slip {}, the "
@@ -623,6 +635,21 @@ void FixSPHTVF::end_of_step()
           id, update->ntimestep, nb, b->id, FixSPHSlip::RHO_FLOOR, 1.0 - FixSPHSlip::RHO_FLOOR));
   }
   check_report(msgs);
+}
+
+// the largest deviation of the run's checks when no warning showed it (a
+// second peak below twice the first warning is otherwise never reported)
+void FixSPHTVF::post_run()
+{
+  if (check_every <= 0 || !(run_dev_max > check_limit) || !(run_dev_max > run_dev_warned)) return;
+  if (comm->me == 0)
+    error->warning(FLERR,
+                   "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
+                   "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the largest deviation of this "
+                   "run's checks, not reported before (a warning repeats only when its value has "
+                   "doubled; see doc/fix_sph_tvf)",
+                   id, run_dev_step, 100.0 * run_dev_max, run_dev_where[0], run_dev_where[1],
+                   run_dev_where[2], 100.0 * check_limit);
 }
 
 void FixSPHTVF::check_report(const std::vector<std::string> &findings)
@@ -749,13 +776,14 @@ void FixSPHTVF::restart(char *buf)
 int FixSPHTVF::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/, int * /*pbc*/)
 {
   double *rho = atom->rho;
+  const int dim3 = domain->dimension == 3;
   int m = 0;
   for (int i = 0; i < n; i++) {
     const int j = list[i];
     buf[m++] = rho[j];
     buf[m++] = vaux[j][0];
     buf[m++] = vaux[j][1];
-    buf[m++] = vaux[j][2];
+    if (dim3) buf[m++] = vaux[j][2];
   }
   return m;
 }
@@ -763,13 +791,14 @@ int FixSPHTVF::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/
 void FixSPHTVF::unpack_forward_comm(int n, int first, double *buf)
 {
   double *rho = atom->rho;
+  const int dim3 = domain->dimension == 3;
   int m = 0;
   const int last = first + n;
   for (int i = first; i < last; i++) {
     rho[i] = buf[m++];
     vaux[i][0] = buf[m++];
     vaux[i][1] = buf[m++];
-    vaux[i][2] = buf[m++];
+    vaux[i][2] = dim3 ? buf[m++] : 0.0;    // 2D: no z velocity (enforce2d)
   }
 }
 
