@@ -482,13 +482,6 @@ bigint FixSPHSlip::take_bounded()
   return all;
 }
 
-double FixSPHSlip::mean_slip_velocity()
-{
-  double all[2];
-  MPI_Allreduce(slipsum, all, 2, MPI_DOUBLE, MPI_SUM, world);
-  return mean_slip(all);
-}
-
 /* ----------------------------------------------------------------------
    global vector: active boundary particles, particles whose d_E was
    raised to the guard, smallest d_E before the guard, deepest particle;

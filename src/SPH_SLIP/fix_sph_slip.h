@@ -55,12 +55,10 @@ class FixSPHSlip : public Fix, public SPHSurface {
 
   // mean tangential slip velocity (u_fluid - v_G) . t at the surface, t the
   // counter-clockwise tangent (2D), each particle weighted by the surface
-  // length it stands for (slip_weight; last update, all ranks): times the
-  // perimeter, the slip part of the surface circulation
-  double mean_slip_velocity();
-  // the two local sums of mean_slip_velocity(), for a caller that reduces
-  // them with its own values (one reduction per step), and the mean of the
-  // reduced sums
+  // length it stands for (slip_weight; last update): times the perimeter,
+  // the slip part of the surface circulation. The two sums of this rank,
+  // for the caller to reduce with its own values (one reduction per step),
+  // and the mean of the reduced sums
   const double *local_slip_sums() const { return slipsum; }
   static double mean_slip(const double *all) { return all[1] > 0.0 ? all[0] / all[1] : 0.0; }
   double slip_weight(double depth, double kappa) const;
