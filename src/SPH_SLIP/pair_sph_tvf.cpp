@@ -609,12 +609,6 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
     for (int jj = 0; jj < numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       if (!(ibody ? (mask[j] & walls) : (mask[j] & bodies))) continue;
-      // the body's own state: a pair counts only with a wall of that body
-      const int bodybits = ibody ? ibody : (mask[j] & bodies);
-      SPHContact *c = nullptr;
-      for (auto s : contact_states)
-        if ((bodybits & s->body) && s->active()) c = s;
-      if (!c || !((ibody ? mask[j] : mask[i]) & c->walls)) continue;
       const double *aj = adata + (bigint) j * L::SIZE;
       double d[DIM], rsq = 0.0;
       for (int k = 0; k < DIM; k++) {
@@ -622,6 +616,12 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
         rsq += d[k] * d[k];
       }
       if (rsq >= cutsq_g) continue;
+      // the body's own state: a pair counts only with a wall of that body
+      const int bodybits = ibody ? ibody : (mask[j] & bodies);
+      SPHContact *c = nullptr;
+      for (auto st : contact_states)
+        if ((bodybits & st->body) && st->active()) c = st;
+      if (!c || !((ibody ? mask[j] : mask[i]) & c->walls)) continue;
       const double r = sqrt(rsq);
       const double g = dnorm * K::deriv(r * hinv) / r;
       const double rho_j = aj[L::RHO], vol_j = fabs(aj[L::VOL]);
