@@ -19,6 +19,7 @@ import datetime
 import os
 import pathlib
 import re
+import subprocess
 import tempfile
 
 from sph_slip import launch

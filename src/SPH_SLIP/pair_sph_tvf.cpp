@@ -432,6 +432,11 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
   a.cnum = simd_cnum;
   a.type = atom->type;
   a.eta = eta;
+  a.eta_all = eta[1][1];
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = 1; j <= atom->ntypes; j++)
+      if (eta[i][j] != a.eta_all) a.eta_all = -1.0;
+  if (!(a.eta_all >= 0.0)) a.eta_all = -1.0;
   a.cutsq = cut_global * cut_global;
   a.hinv = 1.0 / kernel.h;
   a.dnorm = kernel.dnorm;

@@ -108,6 +108,7 @@ namespace SPHSimd {
     int *cnum;
     const int *type;
     double **eta;
+    double eta_all;    // >= 0: the viscosity of every type pair (no per-pair lookup), else -1
     double cutsq, hinv, dnorm, pb, ddiff;
   };
 
@@ -161,6 +162,22 @@ namespace SPHSimd {
       f[0] = (D) _mm256_unpacklo_pd(a, b);
       f[1] = (D) _mm256_unpackhi_pd(a, b);
     }
+    // rows p[l][0..3] -= (u[0][l], u[1][l], u[2][l], u[3][l]) for the lanes l
+    // of keep (a bit per lane): the 4 x 4 transpose of load4 backwards, one
+    // vector read-modify-write per row where the scalar loop does four
+    // (the rows of the kept lanes are distinct atoms: a half list holds j once)
+    static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) void
+    sub_rows4(double *const *p, const D *u, int keep)
+    {
+      const __m256d t0 = _mm256_unpacklo_pd((__m256d) u[0], (__m256d) u[1]);
+      const __m256d t1 = _mm256_unpackhi_pd((__m256d) u[0], (__m256d) u[1]);
+      const __m256d t2 = _mm256_unpacklo_pd((__m256d) u[2], (__m256d) u[3]);
+      const __m256d t3 = _mm256_unpackhi_pd((__m256d) u[2], (__m256d) u[3]);
+      const __m256d r[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+                            _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
+      for (int l = 0; l < W; l++)
+        if (keep & (1 << l)) _mm256_storeu_pd(p[l], _mm256_sub_pd(_mm256_loadu_pd(p[l]), r[l]));
+    }
     // left-pack with a permutation table per 4-bit mask of kept lanes
     static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) int
     pack(double *cg, int *cj, D g, const int *jl, int rem)
@@ -188,8 +205,8 @@ namespace SPHSimd {
       return __builtin_popcount(m);
     }
   };
-  // AVX-512: element-wise loads and packing, the code paths that the AVX2
-  // variant had before its transposes (tested at width 4 on AVX2 hosts)
+  // AVX-512: the same transposes on 8 records (two rows per 512-bit
+  // register, then a two-source permutation), packing by compression
   struct VecAVX512 {
     static constexpr int W = 8;
     typedef double D __attribute__((vector_size(64)));
@@ -199,28 +216,73 @@ namespace SPHSimd {
       // the masked form: _mm512_sqrt_pd trips a false -Wmaybe-uninitialized in GCC 12
       return (D) _mm512_mask_sqrt_pd((__m512d) x, (__mmask8) 0xFF, (__m512d) x);
     }
+    static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) __m512d
+    rows2(const double *a, const double *b)
+    {
+      return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(a)), _mm256_loadu_pd(b), 1);
+    }
     static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) void
     load4(const double *const *p, int off, D *f)
     {
-      for (int k = 0; k < 4; k++)
-        for (int l = 0; l < W; l++) f[k][l] = p[l][off + k];
+      // A_k = rows k and k+4; the unpacks interleave within 128-bit lanes
+      const __m512d a0 = rows2(p[0] + off, p[4] + off), a1 = rows2(p[1] + off, p[5] + off);
+      const __m512d a2 = rows2(p[2] + off, p[6] + off), a3 = rows2(p[3] + off, p[7] + off);
+      const __m512d t0 = _mm512_unpacklo_pd(a0, a1), t1 = _mm512_unpackhi_pd(a0, a1);
+      const __m512d t2 = _mm512_unpacklo_pd(a2, a3), t3 = _mm512_unpackhi_pd(a2, a3);
+      const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+      const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+      f[0] = (D) _mm512_permutex2var_pd(t0, lo, t2);
+      f[1] = (D) _mm512_permutex2var_pd(t1, lo, t3);
+      f[2] = (D) _mm512_permutex2var_pd(t0, hi, t2);
+      f[3] = (D) _mm512_permutex2var_pd(t1, hi, t3);
+    }
+    static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) __m512d
+    rows4x2(const double *a, const double *b, const double *c, const double *d)
+    {
+      __m512d v = _mm512_castpd128_pd512(_mm_loadu_pd(a));
+      v = _mm512_insertf64x2(v, _mm_loadu_pd(b), 1);
+      v = _mm512_insertf64x2(v, _mm_loadu_pd(c), 2);
+      return _mm512_insertf64x2(v, _mm_loadu_pd(d), 3);
     }
     static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) void
     load2(const double *const *p, int off, D *f)
     {
-      for (int k = 0; k < 2; k++)
-        for (int l = 0; l < W; l++) f[k][l] = p[l][off + k];
+      const __m512d a = rows4x2(p[0] + off, p[2] + off, p[4] + off, p[6] + off);
+      const __m512d b = rows4x2(p[1] + off, p[3] + off, p[5] + off, p[7] + off);
+      f[0] = (D) _mm512_unpacklo_pd(a, b);
+      f[1] = (D) _mm512_unpackhi_pd(a, b);
+    }
+    // as VecAVX2::sub_rows4, 8 rows
+    static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) void
+    sub_rows4(double *const *p, const D *u, int keep)
+    {
+      const __m512d t0 = _mm512_unpacklo_pd((__m512d) u[0], (__m512d) u[1]);
+      const __m512d t1 = _mm512_unpackhi_pd((__m512d) u[0], (__m512d) u[1]);
+      const __m512d t2 = _mm512_unpacklo_pd((__m512d) u[2], (__m512d) u[3]);
+      const __m512d t3 = _mm512_unpackhi_pd((__m512d) u[2], (__m512d) u[3]);
+      // rows (0, 2), (4, 6) from t0, t2 and (1, 3), (5, 7) from t1, t3
+      const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+      const __m512i hi = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+      const __m512d q[4] = {_mm512_permutex2var_pd(t0, lo, t2), _mm512_permutex2var_pd(t1, lo, t3),
+                            _mm512_permutex2var_pd(t0, hi, t2), _mm512_permutex2var_pd(t1, hi, t3)};
+      for (int l = 0; l < W; l++) {
+        if (!(keep & (1 << l))) continue;
+        // row l: register q[(l & 1) + 2 (l >= 4)], half (l >> 1) & 1
+        const __m512d v = q[(l & 1) + ((l >> 2) << 1)];
+        const __m256d r = ((l >> 1) & 1) ? _mm512_extractf64x4_pd(v, 1) : _mm512_castpd512_pd256(v);
+        _mm256_storeu_pd(p[l], _mm256_sub_pd(_mm256_loadu_pd(p[l]), r));
+      }
     }
     static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) int
     pack(double *cg, int *cj, D g, const int *jl, int rem)
     {
-      int n = 0;
-      for (int l = 0; l < rem; l++) {
-        cj[n] = jl[l];
-        cg[n] = g[l];
-        n += g[l] != 0.0;
-      }
-      return n;
+      // the lanes l < rem with g != 0 (NaN kept: _CMP_NEQ_UQ), compressed
+      const __mmask8 m = _mm512_cmp_pd_mask((__m512d) g, _mm512_setzero_pd(), _CMP_NEQ_UQ) &
+          (__mmask8) ((1 << rem) - 1);
+      _mm512_storeu_pd(cg, _mm512_maskz_compress_pd(m, (__m512d) g));
+      const __m512i jv = _mm512_castsi256_si512(_mm256_loadu_si256((const __m256i *) jl));
+      _mm256_storeu_si256((__m256i *) cj, _mm512_castsi512_si256(_mm512_maskz_compress_epi32((__mmask16) m, jv)));
+      return __builtin_popcount((unsigned) m);
     }
   };
 #endif

@@ -181,7 +181,7 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
   const double *adata = a.adata;
   double *acc = a.acc;
   const int *type = a.type;
-  const double cutsq_g = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, pbg = a.pb;
+  const double cutsq_g = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, pbg = a.pb, eta_all = a.eta_all;
   const int nlocal = a.nlocal, dummy = a.dummy;
   const double *gc = a.cg;
   const D lane = lanes(), z = D{};
@@ -240,7 +240,9 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
       // atom->type[nall] lies past the last atom (or past the array when
       // nall == nmax), and its eta, however masked by s = 0, would turn the
       // product into NaN when it is not finite
-      for (int l = 0; l < W; l++) eta_ij[l] = l < rem ? etai[type[jl[l]]] : 0.0;
+      if (eta_all >= 0.0) eta_ij = eta_all + z;    // one viscosity for every type pair
+      else
+        for (int l = 0; l < W; l++) eta_ij[l] = l < rem ? etai[type[jl[l]]] : 0.0;
       const D sb = -pbg * s;
       D F[DIM], B[DIM];
       for (int k = 0; k < DIM; k++) {
@@ -276,14 +278,33 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
         }
         drj = fluid_j ? z : tq;
       }
+      // the atoms j: the first 4 accumulators (2D: F, DRHO, FB x; 3D: F,
+      // DRHO) by one vector update per row (x - (-y) is x + y exactly; in 3D
+      // DRHO gets -0, which leaves it as it is), the rest element-wise
+      int keep = 0;
+      double *accj[W];
+      for (int l = 0; l < W; l++) {
+        accj[l] = acc + (long) jl[l] * L::ASIZE;    // past rem: the padding accumulator, not written
+        if (l >= rem) continue;
+        if (valid[l] && (NEWTON || jl[l] < nlocal)) keep |= 1 << l;
+      }
+      static_assert(L::F == 0 && L::DRHO == DIM && L::FB == DIM + 1, "accumulator layout");
+      D u[4];
+      if (DIM == 2) {
+        u[0] = F[0];
+        u[1] = F[1];
+        u[2] = -drj;
+        u[3] = B[0];
+      } else {
+        u[0] = F[0];
+        u[1] = F[1];
+        u[2] = F[DIM - 1];
+        u[3] = z;
+      }
+      V::sub_rows4(accj, u, keep);
       for (int l = 0; l < rem; l++) {
-        if (!(valid[l] && (NEWTON || jl[l] < nlocal))) continue;
-        double *accj = acc + (long) jl[l] * L::ASIZE;
-        for (int k = 0; k < DIM; k++) {
-          accj[L::F + k] -= F[k][l];
-          accj[L::FB + k] -= B[k][l];
-        }
-        if (DIM == 2) accj[L::DRHO] += drj[l];
+        if (!(keep & (1 << l))) continue;
+        for (int k = (DIM == 2 ? 1 : 0); k < DIM; k++) accj[l][L::FB + k] -= B[k][l];
       }
     }
     if (!ORD)
