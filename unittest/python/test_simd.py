@@ -161,6 +161,9 @@ BOXES = {
                                       "slab": 1},
     "3d-wendland-c4-newton-off-boundary": {"dim": 3, "n": 10, "kernel": "wendland/c4", "rcfac": 2.0,
                                            "newton": "off", "slab": 1},
+    # a second viscosity for the fluid-boundary pairs: the vector force loop
+    # looks eta up per lane (with one viscosity it takes a constant)
+    "2d-quintic-two-viscosities-boundary": {"dim": 2, "slab": 1, "eta2": 0.05},
 }
 
 
