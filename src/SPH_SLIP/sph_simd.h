@@ -78,10 +78,9 @@ namespace SPHSimd {
 #endif
     return v == SCALAR;
   }
-  // the variant 'auto' picks: AVX2 where the CPU has it. The AVX-512 variant
-  // has not yet run the test suite on an AVX-512 host (doc/speed.rst), so it
-  // is only taken when asked for (simd avx512)
-  inline int best() { return supported(AVX2) ? AVX2 : SCALAR; }
+  // the variant 'auto' picks: the widest the CPU runs (AVX-512: 0.75 of the
+  // scalar step on an AMD Zen 5 host, AVX2 0.82; doc/speed.rst)
+  inline int best() { return supported(AVX512) ? AVX512 : supported(AVX2) ? AVX2 : SCALAR; }
 
   // what one pass over the half neighbour list reads and writes. Records and
   // accumulators as in PairSPHTVF (Layout / CLayout); index 'dummy' (= nall)

@@ -52,9 +52,8 @@ def _why_not(variant):
 VARIANTS = [pytest.param(v, id=v, marks=pytest.mark.skipif(not runs_here(v), reason=_why_not(v)))
             for v in ("avx2", "avx512")]
 SUMS = ["lanes", "ordered"]
-# what simd auto takes: avx2 where the CPU has it (avx512 only when asked for,
-# until it has run the suite on an AVX-512 host)
-BEST = "avx2" if runs_here("avx2") else "scalar"
+# what simd auto takes: the widest variant the CPU runs
+BEST = "avx512" if runs_here("avx512") else "avx2" if runs_here("avx2") else "scalar"
 
 
 class _env:
