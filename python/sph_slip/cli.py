@@ -57,6 +57,35 @@ def _summary(res):
             f"{res['steps']} steps in {res['wall_time']:.0f} s")
 
 
+# the CSV columns of `table --csv` after the parameters: from result.json
+# (stop, t_end, cpu_hours), from its classification, then the health summary
+CSV_RESULT = ("stop", "t_end", "motion", "period", "y_eq", "y_amplitude", "theta_mean_deg",
+              "theta_amplitude_deg", "turns", "min_gap", "contact_fraction", "health", "cpu_hours")
+
+
+def _table_csv(path, results, keys, health_summary):
+    """Write one CSV row per case of a sweep: its parameters (res is the
+    level, b/dx), then CSV_RESULT. Angles in degrees; cpu_hours is the wall
+    time times the ranks."""
+    import csv
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(keys + CSV_RESULT)
+        for res in results:
+            p, c = res["params"], res["classification"] or {}
+
+            def num(k, scale=1.0):
+                v = c.get(k)
+                return "" if v is None else f"{v * scale:.6g}"
+            health = health_summary(res["health"]) if "health" in res else ""
+            w.writerow([p.get(k, "") for k in keys] + [
+                res.get("stop", ""), f"{res.get('time', math.nan):.6g}", c.get("motion", ""),
+                num("period"), num("y_eq"), num("y_amplitude"), num("theta_mean", 180 / math.pi),
+                num("theta_amplitude", 180 / math.pi), num("turns"), num("min_gap"),
+                num("contact_fraction"), health,
+                f"{res['wall_time'] * res.get('nprocs', 1) / 3600:.4f}"])
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python3 -m sph_slip",
                                  description="SPH_SLIP study tooling (flagship ellipse deck)")
@@ -102,6 +131,9 @@ def main(argv=None):
 
     t = sub.add_parser("table", help="one line per finished case of a sweep directory")
     t.add_argument("outdir")
+    t.add_argument("--csv", metavar="FILE", help="also write every case to FILE as CSV: parameters, "
+                   "start, level (b/dx), stop, motion, period, Y/d, mean angle, smallest gap, health, "
+                   "CPU hours")
 
     pl = sub.add_parser("plot", help="write a PNG figure of a dump, runs or a sweep")
     pl.add_argument("kind", choices=("profile", "pressure", "surface", "trajectory", "phase",
@@ -203,6 +235,8 @@ def main(argv=None):
             health = health_summary(res["health"]) if "health" in res else "-"
             print(" ".join(vals), c["motion"], c["period"], f"{c['y_eq']:.4f}",
                   f"{res['wall_time']:.1f}", health)
+        if a.csv:
+            _table_csv(a.csv, collect(a.outdir), keys, health_summary)
         return 0
     if a.cmd == "plot":
         from . import plots

@@ -206,6 +206,8 @@ void PairSPHTVF::init_style()
     if (auto body = dynamic_cast<FixRigidEllipse *>(modify->fix[i]))
       contact_states.push_back(body->contact_state());
   gcache_valid = 0;
+  // a half list: the vector kernels update the atoms j of a chunk in one
+  // pass each, which needs every j once per i (sph_simd_kernel.h)
   SPHSlipCompat::request_pair_half(neighbor, this, instance_me);
 
   // the pair kernel: the one asked for (settings() checked that the CPU

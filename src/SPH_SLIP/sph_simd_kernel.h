@@ -280,7 +280,9 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
       }
       // the atoms j: the first 4 accumulators (2D: F, DRHO, FB x; 3D: F,
       // DRHO) by one vector update per row (x - (-y) is x + y exactly; in 3D
-      // DRHO gets -0, which leaves it as it is), the rest element-wise
+      // DRHO becomes x - (+0) = x, as the scalar loop leaves it), the rest
+      // element-wise. The rows of the kept lanes must be distinct atoms: a
+      // half list (init_style's request) holds each j once per i
       int keep = 0;
       double *accj[W];
       for (int l = 0; l < W; l++) {

@@ -1,6 +1,8 @@
 """sph_slip sweeps: config expansion, and a tiny real sweep of two coarse
 cases of the flagship deck through the LAMMPS Python module, with resume."""
+import csv
 import json
+import math
 import os
 import subprocess
 import sys
@@ -155,6 +157,26 @@ def test_health_findings_reach_result_and_table(tmp_path):
     rows = {line.split()[0]: line for line in r.stdout.splitlines()[1:]}
     assert rows["1.1"].split()[-2:] == ["density", f"{max(f['value'] for f in dens):.3g}%"]
     assert rows["1.4"].split()[-1] == "ok"
+    # table --csv: one row per case with the level, the classification of
+    # result.json (angles in degrees), the health summary and the CPU hours
+    csv_path = tmp_path / "cases.csv"
+    r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs), "--csv", str(csv_path)],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    with open(csv_path, newline="") as f:
+        got = {row["beta"]: row for row in csv.DictReader(f)}
+    assert set(got) == {"1.1", "1.4"}
+    for beta, res in (("1.1", tight), ("1.4", wide)):
+        row, c = got[beta], res["classification"]
+        assert row["res"] == "3" and row["stop"] == res["stop"]
+        assert float(row["t_end"]) == pytest.approx(res["time"], rel=1e-5)
+        assert row["motion"] == c["motion"]
+        assert float(row["y_eq"]) == pytest.approx(c["y_eq"], rel=1e-5, abs=1e-12)
+        assert float(row["theta_mean_deg"]) == pytest.approx(math.degrees(c["theta_mean"]), rel=1e-5)
+        assert float(row["min_gap"]) == pytest.approx(c["min_gap"], rel=1e-5)
+        assert float(row["cpu_hours"]) == pytest.approx(res["wall_time"] * res["nprocs"] / 3600, abs=1e-4)
+    assert got["1.1"]["health"] == f"density {max(f['value'] for f in dens):.3g}%"
+    assert got["1.4"]["health"] == "ok"
 
 
 def test_failed_case_recorded_and_retried(tmp_path):
