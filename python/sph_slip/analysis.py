@@ -453,18 +453,19 @@ class Grid:
     p: np.ndarray            # (ny, nx) p / (0.5 rho0 U0^2), NaN without fluid
 
 
-def pressure_grid(frame, nx=200, ny=None, chi=None, mask_body=True):
+def pressure_grid(frame, nx=200, ny=None, chi=None, mask_body=True, shift=0.0):
     """Pressure c^2 (rho - rho0) + chi (default the scene's) of the fluid on the cell centres of a
     uniform nx x ny grid over [xlo, xhi) x [-d, d] (ny default: keeps the
     cells square), by :func:`interpolate`, normalised by 0.5 rho0 U0^2.
     NaN without a fluid particle within the kernel's support and, with mask_body, inside the
-    fitted ellipse (when the frame has body particles)."""
+    fitted ellipse (when the frame has body particles). shift: the field is
+    sampled at x + shift (periodic), the grid keeps its x."""
     s = frame.scene
     d, L, x0 = s["d"], frame.Lx, frame.lo[0]
     ny = max(1, int(round(nx * 2 * d / L))) if ny is None else int(ny)
     gx = x0 + (np.arange(nx) + 0.5) * L / nx
     gy = -d + (np.arange(ny) + 0.5) * 2 * d / ny
-    X, Y = np.meshgrid(gx, gy)
+    X, Y = np.meshgrid(x0 + np.mod(gx + shift - x0, L), gy)
     p = interpolate(frame, np.column_stack([X.ravel(), Y.ravel()]), pressure(frame, chi))
     p = p.reshape(ny, nx) / _p_scale(s)
     if mask_body and frame.of_type(s.get("body_type", 4)).any():
@@ -498,6 +499,43 @@ def surface_pressure(frame, ngamma=180, offset=0.5, chi=None):
     p = interpolate(frame, probes, pressure(frame, chi)) / _p_scale(s)
     return SurfacePressure(gamma=gamma, p=p, pny=p * nrm[:, 1], points=probes, normals=nrm,
                            pose=pose)
+
+
+def pressure_grid_mean(frames, nx=200, ny=None, chi=None):
+    """The mean of :func:`pressure_grid` over frames, in the frame moving
+    with the body's centre along x: each frame is sampled shifted by its
+    body's x minus the last frame's, so the body stays where the last frame
+    has it (its rotation over the frames is not undone). A cell is NaN where
+    any frame has no fluid or the body. Averaging N frames lowers the
+    acoustic noise of weakly compressible SPH, uncorrelated from frame to
+    frame when they are more than an acoustic time h/c apart, by sqrt(N)."""
+    frames = list(frames)
+    if not frames:
+        raise ValueError("pressure_grid_mean: no frames")
+    last = frames[-1]
+    has_body = last.of_type(last.scene.get("body_type", 4)).any()
+    x_last = ellipse_pose(last).x if has_body else 0.0
+    grids = []
+    for f in frames:
+        dx = 0.0
+        if has_body:
+            L = f.Lx
+            dx = (ellipse_pose(f).x - x_last + L / 2) % L - L / 2
+        grids.append(pressure_grid(f, nx=nx, ny=ny, chi=chi, shift=dx))
+    return Grid(x=grids[-1].x, y=grids[-1].y, p=np.mean([g.p for g in grids], axis=0))
+
+
+def surface_pressure_mean(frames, ngamma=180, offset=0.5, chi=None):
+    """The mean of :func:`surface_pressure` over frames at each angle gamma
+    from the body's major axis (a body-fixed angle); p n_y from the mean p
+    and the last frame's normals, whose pose it returns."""
+    sps = [surface_pressure(f, ngamma=ngamma, offset=offset, chi=chi) for f in frames]
+    if not sps:
+        raise ValueError("surface_pressure_mean: no frames")
+    last = sps[-1]
+    p = np.mean([sp.p for sp in sps], axis=0)
+    return SurfacePressure(gamma=last.gamma, p=p, pny=p * last.normals[:, 1], points=last.points,
+                           normals=last.normals, pose=last.pose)
 
 
 def summary(frame, nbins=None, exclude=None, ngamma=180):

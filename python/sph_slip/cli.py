@@ -147,6 +147,9 @@ def main(argv=None):
     pl.add_argument("--exclude", type=float, help="profile: leave out |x - X_ellipse| < W")
     pl.add_argument("--nx", type=int, default=200, help="pressure: grid cells along x")
     pl.add_argument("--ny", type=int, help="pressure: grid cells along y (default: square)")
+    pl.add_argument("--average", type=int, default=1, metavar="N",
+                    help="pressure/surface: the mean of the N frames up to --frame (the map "
+                    "moving with the body's x, the surface at body-fixed angles)")
     pl.add_argument("--ngamma", type=int, default=180, help="surface: number of angles")
     pl.add_argument("--label", default="Lup", help="trajectory: parameter naming each run")
     pl.add_argument("--x", default="Lup", help="phase/equilibrium: parameter on the x axis")
@@ -274,10 +277,11 @@ def _plot(plots, k, inp, a):
         out = plots.profile_figure(inp[0], a.scene, a.out, frame=a.frame, nbins=a.nbins,
                                    exclude=a.exclude)
     elif k == "pressure":
-        out = plots.pressure_map_figure(inp[0], a.scene, a.out, frame=a.frame, nx=a.nx,
+        out = plots.pressure_map_figure(inp[0], a.scene, a.out, frame=a.frame, average=a.average,
+                                        nx=a.nx,
                                         ny=a.ny)
     elif k == "surface":
-        out = plots.surface_pressure_figure(inp[0], a.scene, a.out, frame=a.frame,
+        out = plots.surface_pressure_figure(inp[0], a.scene, a.out, frame=a.frame, average=a.average,
                                             ngamma=a.ngamma)
     elif k == "trajectory":
         out = plots.trajectory_figure(inp, a.out, label=a.label)

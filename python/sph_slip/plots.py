@@ -73,11 +73,31 @@ def _draw_ellipse(ax, pose, s, d):
                          angle=math.degrees(pose.theta), fill=False, color="k", lw=1))
 
 
-def pressure_map_figure(dump, scene=None, out="pressure.png", frame=-1, nx=200, ny=None):
-    """Map of p / (0.5 rho0 U0^2) with the fitted ellipse outline."""
-    f = _frame(dump, scene, frame)
+def _frames(dump, scene, frame, average):
+    """The frame and the `average` frames up to it (1: that frame only)."""
+    d = dump if isinstance(dump, analysis.Dump) else analysis.load(dump, scene)
+    n = len(d)
+    k = frame % n if n else 0
+    if average < 1 or average > k + 1:
+        raise ValueError(f"average {average}: the dump has {k + 1} frames up to frame {frame}")
+    return [d[i] for i in range(k - average + 1, k + 1)]
+
+
+def _window(fs):
+    return f"step {fs[-1].step}" if len(fs) == 1 else \
+        f"mean of {len(fs)} frames, steps {fs[0].step}-{fs[-1].step}"
+
+
+def pressure_map_figure(dump, scene=None, out="pressure.png", frame=-1, nx=200, ny=None,
+                        average=1):
+    """Map of p / (0.5 rho0 U0^2) with the fitted ellipse outline; average
+    > 1: the mean of that many frames up to `frame`, moving with the body's
+    x (analysis.pressure_grid_mean)."""
+    fs = _frames(dump, scene, frame, average)
+    f = fs[-1]
     s = f.scene
-    g = analysis.pressure_grid(f, nx=nx, ny=ny)
+    g = analysis.pressure_grid(f, nx=nx, ny=ny) if len(fs) == 1 else \
+        analysis.pressure_grid_mean(fs, nx=nx, ny=ny)
     d = s["d"]
     fig, ax = _figure(size=(9.0, 3.2))
     ax = ax[0, 0]
@@ -89,15 +109,18 @@ def pressure_map_figure(dump, scene=None, out="pressure.png", frame=-1, nx=200, 
     ax.set_aspect("equal")
     ax.set_xlabel("$x/d$")
     ax.set_ylabel("$y/d$")
-    ax.set_title(f"step {f.step}: $p/(\\rho_0 U_0^2/2)$")
+    ax.set_title(f"{_window(fs)}: $p/(\\rho_0 U_0^2/2)$")
     fig.colorbar(im, ax=ax, shrink=0.8)
     return _save(fig, out)
 
 
-def surface_pressure_figure(dump, scene=None, out="surface.png", frame=-1, ngamma=180):
-    """Surface pressure and its y-projection against the angle gamma."""
-    f = _frame(dump, scene, frame)
-    sp = analysis.surface_pressure(f, ngamma=ngamma)
+def surface_pressure_figure(dump, scene=None, out="surface.png", frame=-1, ngamma=180, average=1):
+    """Surface pressure and its y-projection against the angle gamma;
+    average > 1: the mean of that many frames up to `frame` at each gamma."""
+    fs = _frames(dump, scene, frame, average)
+    f = fs[-1]
+    sp = analysis.surface_pressure(f, ngamma=ngamma) if len(fs) == 1 else \
+        analysis.surface_pressure_mean(fs, ngamma=ngamma)
     fig, ax = _figure()
     ax = ax[0, 0]
     ax.plot(sp.gamma, sp.p, "-", label="$p$")
@@ -107,7 +130,7 @@ def surface_pressure_figure(dump, scene=None, out="surface.png", frame=-1, ngamm
     ax.set_xticks(np.arange(5) * math.pi / 2, ["0", "$\\pi/2$", "$\\pi$", "$3\\pi/2$", "$2\\pi$"])
     ax.set_xlabel("$\\gamma$ (from the major axis)")
     ax.set_ylabel("$p/(\\rho_0 U_0^2/2)$")
-    ax.set_title(f"step {f.step}: X/d = {sp.pose.x / f.scene['d']:.3f}, "
+    ax.set_title(f"{_window(fs)}: X/d = {sp.pose.x / f.scene['d']:.3f}, "
                  f"Y/d = {sp.pose.y / f.scene['d']:.3f}, theta = {sp.pose.theta:.3f}")
     ax.legend()
     return _save(fig, out)

@@ -247,6 +247,58 @@ def test_flagship_dump(flagship, capsys):
     assert out["p_min"]["value"] <= out["p_max"]["value"]
 
 
+def test_frame_means_of_pressure(synthetic, flagship):
+    """Two frames whose densities deviate by +e_j and -e_j from rho0 + G y:
+    the pressure c^2 (rho - rho0) is linear in rho, and the interpolation
+    weights V_j = m/rho_j are 1 - e_j/rho_j to first order, so the first
+    order cancels in the mean and what is left is second order, at most
+    (c^2 + 2 max|p|) max(e)^2 / min(rho) before the scale 0.5 rho0 U0^2,
+    while one frame alone is off at first order. In the co-moving mean, a copy of a flagship frame moved by
+    dX along x (periodic) and the frame itself give the frame's own grid:
+    the shift samples the moved copy where the body's surroundings went
+    (interpolation sees relative positions only); the surface mean of the
+    two is the frame's surface pressure at every gamma. Without the shift
+    (two frames of different bodies' x) the map would differ by O(1)."""
+    import copy
+    f0 = analysis.load(synthetic / "flow.dump")[0]
+    plus, minus = copy.deepcopy(f0), copy.deepcopy(f0)
+    e = 0.003 * np.sin(np.arange(len(f0.density)))
+    plus.density, minus.density = f0.density + e, f0.density - e
+    ref = analysis.pressure_grid(f0, nx=37, ny=28).p
+    mean = analysis.pressure_grid_mean([plus, minus], nx=37, ny=28).p
+    scale = 0.5 * RHO0 * SCENE["U0"] ** 2
+    pmax = np.abs(ref).max() * scale
+    second = (C ** 2 + 2 * pmax) * np.abs(e).max() ** 2 / (f0.density - np.abs(e)).min() / scale
+    assert np.isfinite(ref).all() and np.abs(mean - ref).max() <= second
+    assert np.abs(analysis.pressure_grid(plus, nx=37, ny=28).p - ref).max() > 10 * second
+
+    f = analysis.load(flagship / "flow.dump", flagship / "scene.json")[-1]
+    moved = copy.deepcopy(f)
+    dX = 0.37 * f.Lx
+    moved.positions = moved.positions.copy()
+    moved.positions[:, 0] = f.lo[0] + np.mod(moved.positions[:, 0] + dX - f.lo[0], f.Lx)
+    g = analysis.pressure_grid(f, nx=80)
+    gm = analysis.pressure_grid_mean([moved, f], nx=80)
+    fin = np.isfinite(g.p)
+    assert np.array_equal(fin, np.isfinite(gm.p))
+    pscale = np.nanmax(np.abs(g.p))
+    assert np.abs(gm.p[fin] - g.p[fin]).max() <= 1e-9 * pscale
+    unshifted = np.nanmean([analysis.pressure_grid(moved, nx=80).p, g.p], axis=0)
+    assert np.nanmax(np.abs(unshifted - g.p)) > 0.1 * pscale
+    sp = analysis.surface_pressure(f, ngamma=90)
+    spm = analysis.surface_pressure_mean([moved, f], ngamma=90)
+    assert np.abs(spm.p - sp.p).max() <= 1e-9 * np.abs(sp.p).max()
+    # the figures and the CLI take the mean; more frames than the dump has is an error
+    assert cli.main(["plot", "pressure", str(flagship / "flow.dump"), "--average", "4",
+                     "--nx", "60", "-o", str(synthetic / "pm.png")]) == 0
+    assert is_png(synthetic / "pm.png")
+    assert cli.main(["plot", "surface", str(flagship / "flow.dump"), "--average", "3",
+                     "-o", str(synthetic / "sm.png")]) == 0
+    assert is_png(synthetic / "sm.png")
+    with pytest.raises(ValueError, match="average 5: the dump has 4 frames"):
+        plots.pressure_map_figure(flagship / "flow.dump", None, synthetic / "x.png", average=5)
+
+
 # ---------------------------------------------------------------- figures
 
 def traj_lines(kind):
