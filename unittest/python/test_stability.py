@@ -72,7 +72,8 @@ RANGE = [
 # in the range); at res 5 1.9%, 1.3%, 1.8%, in the gap at the ellipse's
 # surface.  There the deviation falls as 1/c, not 1/c^2 (res 5, Re 1: 1.9%,
 # 0.84%, 0.43% at c = 19, 38, 76): the Morris criteria do not cover the gap,
-# so beta 1.1 keeps the health check's 3% and (1.1, 1) its known excess.
+# so beta 1.1 keeps the health check's 3% and (1.1, 1) its known excess
+# (what it is and is not: doc/integration.rst, "The beta 1.1 gap density").
 DRHO_TARGET = 0.01
 DRHO_GAP = {1.1: DRHO_MAX}
 DENSITY_EXCEEDED = {(1.1, 1)}
