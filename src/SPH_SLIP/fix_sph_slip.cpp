@@ -13,7 +13,6 @@
 #include "group.h"
 #include "force.h"
 #include "modify.h"
-#include "neigh_list.h"
 #include "pair_sph_tvf.h"
 #include "sph_slip_compat.h"
 #include "sph_slip_parse.h"
@@ -38,7 +37,7 @@ constexpr double FixSPHSlip::RHO_FLOOR;    // C++11: odr-used by fmt
 FixSPHSlip::FixSPHSlip(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), warned_bounded(0.0), slip(0.0), guard(0.5), traction(0), moving(0),
     cylinder(0), radius(0.0), surface_id(nullptr), surface(nullptr),
-    hub(nullptr), pair(nullptr), list(nullptr), warned(0), nbounded(0)
+    hub(nullptr), pair(nullptr), warned(0), nbounded(0)
 {
   slipsum[0] = slipsum[1] = 0.0;
   if (!atom->rho_flag) error->all(FLERR, "Fix sph/slip requires atom_style sph");
@@ -189,10 +188,9 @@ void FixSPHSlip::init()
       error->all(FLERR, "Fix sph/slip: fix {} ({}) does not describe a surface", surface_id,
                  modify->fix[ifix]->style);
   }
-  // instance_me: a fix re-created at the freed address of an unfixed one
-  // would otherwise file a request LAMMPS takes for the old one's, and it
-  // would never be handed its list (segfault in update_boundary)
-  SPHSlipCompat::request_fix_full(neighbor, this, instance_me);
+  // no neighbour list of its own: fix sph/tvf sums over the fluid
+  // neighbours of every boundary atom on the pair style's half list
+  // (FixSPHTVF::boundary_sums)
 
   // a moving wall's particles carry its velocity from the first force on
   if (moving) {
@@ -201,11 +199,6 @@ void FixSPHSlip::init()
     for (int i = 0; i < atom->nlocal; i++)
       if (mask[i] & groupbit) v[i][0] = vwall[0], v[i][1] = vwall[1], v[i][2] = vwall[2];
   }
-}
-
-void FixSPHSlip::init_list(int /*id*/, NeighList *ptr)
-{
-  list = ptr;
 }
 
 void FixSPHSlip::setup(int /*vflag*/)
@@ -331,10 +324,8 @@ void FixSPHSlip::update_boundary()
   double **x = atom->x, **v = atom->v, **vaux = hub->vaux;
   double *rho = atom->rho;
   int *mask = atom->mask;
-  const int fluidbit = hub->groupbit;
   const SPHKernel::Kernel &kernel = pair->kernel;
   const SPHSlip::EOS &eos = pair->eos;
-  const double cutsq = kernel.cut * kernel.cut;
   // guard 0 (off) still keeps d_E positive: E on the solid side would
   // divide by zero (1e-6 h: the run then fails as without a guard, finitely)
   const double dEmin = MAX(guard, 1e-6) * kernel.h;
@@ -343,31 +334,14 @@ void FixSPHSlip::update_boundary()
   double nactive = 0.0, nguard = 0.0, dEseen = INFINITY, depthmax = 0.0;
   double sus = 0.0, sws = 0.0;
 
-  const int inum = list->inum;
-  int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
+  // the sums over the fluid neighbours within the cutoff (bsum, fix sph/tvf)
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double *xi = x[i];
-    double sw = 0.0, sx[3] = {0.0, 0.0, 0.0}, sv[3] = {0.0, 0.0, 0.0}, sp = 0.0,
-           sr[3] = {0.0, 0.0, 0.0};
-    const int *jlist = firstneigh[i];
-    for (int jj = 0; jj < numneigh[i]; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (!(mask[j] & fluidbit)) continue;
-      const double d[3] = {xi[0] - x[j][0], xi[1] - x[j][1], xi[2] - x[j][2]};
-      const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      if (rsq >= cutsq) continue;
-      const double w = kernel.W(sqrt(rsq));
-      sw += w;
-      sp += eos.pressure(rho[j]) * w;
-      for (int k = 0; k < 3; k++) {
-        sx[k] += x[j][k] * w;
-        sv[k] += v[j][k] * w;
-        sr[k] += rho[j] * d[k] * w;
-      }
-    }
+    const double *bs = hub->bsum[i];
+    const double sw = bs[FixSPHTVF::BS_W], sp = bs[FixSPHTVF::BS_P];
+    const double *sd = bs + FixSPHTVF::BS_D, *sv = bs + FixSPHTVF::BS_V, *sr = bs + FixSPHTVF::BS_R;
     if (sw == 0.0) {    // no fluid neighbour: takes part in nothing
       for (int k = 0; k < 3; k++) vaux[i][k] = v[i][k];
       rho[i] = eos.rho0;
@@ -380,7 +354,7 @@ void FixSPHSlip::update_boundary()
     const double inv = 1.0 / sw;
     double dE = 0.0, vEn = 0.0, vGn = 0.0, vE[3];
     for (int k = 0; k < 3; k++) {
-      dE += (sx[k] * inv - xg[k]) * n[k];
+      dE += (xi[k] - sd[k] * inv - xg[k]) * n[k];
       vE[k] = sv[k] * inv;
       vEn += vE[k] * n[k];
       vGn += vg[k] * n[k];
@@ -413,7 +387,7 @@ void FixSPHSlip::update_boundary()
       // q = 1 + kappa L (free slip: (1 - d_i kappa)/(1 + d_E kappa))
       const double om = surface->spin(), kap = surface->curvature(i);
       double wE[3], ri[3];
-      const double eE[3] = {sx[0] * inv - xg[0], sx[1] * inv - xg[1], 0.0};
+      const double eE[3] = {xi[0] - sd[0] * inv - xg[0], xi[1] - sd[1] * inv - xg[1], 0.0};
       for (int k = 0; k < 3; k++) ri[k] = xi[k] - xg[k];
       wE[0] = vE[0] - vg[0] + om * eE[1];
       wE[1] = vE[1] - vg[1] - om * eE[0];

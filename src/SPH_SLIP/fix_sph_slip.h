@@ -30,7 +30,6 @@ class FixSPHSlip : public Fix, public SPHSurface {
   ~FixSPHSlip() override;
   int setmask() override;
   void init() override;
-  void init_list(int, class NeighList *) override;
   void setup(int) override;
   void initial_integrate(int) override;
   double compute_vector(int) override;
@@ -82,7 +81,6 @@ class FixSPHSlip : public Fix, public SPHSurface {
   SPHSurface *surface;
   FixSPHTVF *hub;
   PairSPHTVF *pair;
-  class NeighList *list;
   double stats[4];    // active, guarded, min d_E, max depth (global, last step)
   double slipsum[2];  // sum of w (u_slip . t) and of w, local, last step
   int warned;

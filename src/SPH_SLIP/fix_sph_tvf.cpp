@@ -14,6 +14,8 @@
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
 #include "pair_sph_tvf.h"
 #include "sph_slip_compat.h"
 #include "sph_slip_parse.h"
@@ -162,6 +164,12 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   restart_peratom = 1;
   // rho and the auxiliary velocity; its z component only in 3D (issue 14)
   comm_forward = domain->dimension == 3 ? 4 : 3;
+  // the boundary sums of ghost atoms (newton on)
+  comm_reverse = BS_N;
+  bsum = nullptr;
+  bsum_nmax = 0;
+  boundary_bits = 0;
+  bpairs_build = -1;
   if (check_every > 0) nevery = check_every;
   vector_flag = 1;
   size_vector = 8;
@@ -181,6 +189,7 @@ FixSPHTVF::~FixSPHTVF()
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(vaux);
   memory->destroy(kick);
+  memory->destroy(bsum);
 }
 
 FixSPHTVF *FixSPHTVF::find(LAMMPS *lmp, const std::string &who)
@@ -238,6 +247,9 @@ void FixSPHTVF::init()
   for (int i = 0; i < modify->nfix; i++)
     if (strcmp(modify->fix[i]->style, "sph/slip") == 0)
       boundaries.push_back(dynamic_cast<FixSPHSlip *>(modify->fix[i]));
+  boundary_bits = 0;
+  for (auto b : boundaries) boundary_bits |= b->groupbit;
+  bpairs_build = -1;    // groups may have changed between runs
 
   if (dt_factor > 0.0) {
     const double dt = auto_timestep();
@@ -450,7 +462,97 @@ void FixSPHTVF::update_boundaries()
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++)
     if (!(mask[i] & groupbit)) vaux[i][0] = v[i][0], vaux[i][1] = v[i][1], vaux[i][2] = v[i][2];
+  if (boundaries.empty()) return;
+  boundary_sums();
   for (auto b : boundaries) b->update_boundary();
+}
+
+/* ----------------------------------------------------------------------
+   bsum of every boundary atom of a fix sph/slip: one pass over the pair
+   style's half list (each pair once), so that no full neighbour list is
+   needed. With newton on a pair of an owned and a ghost atom is listed on
+   one rank only: the ghosts' sums go to their owners (reverse
+   communication); with newton off it is listed on both, and each rank adds
+   to its owned atoms only.
+------------------------------------------------------------------------- */
+
+void FixSPHTVF::boundary_sums()
+{
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (atom->nmax > bsum_nmax) {
+    bsum_nmax = atom->nmax;
+    memory->destroy(bsum);
+    memory->create(bsum, bsum_nmax, BS_N, "sph/tvf:bsum");
+  }
+  double **x = atom->x, **v = atom->v;
+  const double *rho = atom->rho;
+  const int *mask = atom->mask;
+  const int bbits = boundary_bits, fbit = groupbit;
+  for (int i = 0; i < nall; i++)
+    if (mask[i] & bbits)
+      for (int k = 0; k < BS_N; k++) bsum[i][k] = 0.0;
+
+  const SPHKernel::Kernel &kernel = pair->kernel;
+  const SPHSlip::EOS &eos = pair->eos;
+  const double cutsq = kernel.cut * kernel.cut;
+  const int newton = force->newton_pair;
+  // boundary atom b, fluid neighbour f, d = x_b - x_f
+  auto add = [&](int b, int f, const double *d, double w) {
+    double *s = bsum[b];
+    s[BS_W] += w;
+    s[BS_P] += eos.pressure(rho[f]) * w;
+    for (int k = 0; k < 3; k++) {
+      s[BS_D + k] += d[k] * w;
+      s[BS_V + k] += v[f][k] * w;
+      s[BS_R + k] += rho[f] * d[k] * w;
+    }
+  };
+  // the pairs to visit change only when LAMMPS rebuilds the list (atoms
+  // are sorted and exchanged only then, groups do not change in a run)
+  if (bpairs_build != neighbor->ncalls) {
+    bpairs_build = neighbor->ncalls;
+    bpairs.clear();
+    const NeighList *list = pair->list;
+    for (int ii = 0; ii < list->inum; ii++) {
+      const int i = list->ilist[ii];
+      const int bi = mask[i] & bbits, fi = mask[i] & fbit;
+      if (!bi && !fi) continue;
+      const int *jlist = list->firstneigh[i];
+      const int jnum = list->numneigh[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (bi && (mask[j] & fbit)) bpairs.push_back(i), bpairs.push_back(j);
+        if (fi && (mask[j] & bbits) && (newton || j < nlocal)) bpairs.push_back(j), bpairs.push_back(i);
+      }
+    }
+  }
+  const int np = (int) bpairs.size() / 2;
+  const int *bp = bpairs.data();
+  for (int k = 0; k < np; k++) {
+    const int b = bp[2 * k], f = bp[2 * k + 1];
+    const double d[3] = {x[b][0] - x[f][0], x[b][1] - x[f][1], x[b][2] - x[f][2]};
+    const double rsq = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (rsq < cutsq) add(b, f, d, kernel.W(sqrt(rsq)));
+  }
+  if (newton) SPHSlipCompat::reverse_comm(comm, this);
+}
+
+int FixSPHTVF::pack_reverse_comm(int n, int first, double *buf)
+{
+  const int *mask = atom->mask;
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int k = 0; k < BS_N; k++) buf[m++] = (mask[i] & boundary_bits) ? bsum[i][k] : 0.0;
+  return m;
+}
+
+void FixSPHTVF::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    double *s = bsum[list[i]];
+    for (int k = 0; k < BS_N; k++) s[k] += buf[m++];
+  }
 }
 
 void FixSPHTVF::comm_ghosts()
@@ -804,5 +906,5 @@ void FixSPHTVF::unpack_forward_comm(int n, int first, double *buf)
 
 double FixSPHTVF::memory_usage()
 {
-  return (double) atom->nmax * (3 + NKICK) * sizeof(double);
+  return (double) atom->nmax * (3 + NKICK) * sizeof(double) + (double) bsum_nmax * BS_N * sizeof(double);
 }

@@ -63,7 +63,18 @@ class FixSPHTVF : public Fix {
   void restart(char *) override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
+
+  // the sums over the fluid neighbours f within the cutoff that fix
+  // sph/slip extrapolates from (METHOD section 3), per boundary atom b of
+  // the fix sph/slip instances, from the pair style's half list (one pass
+  // for all of them, no full list): W, p_f W, (x_b - x_f) W, v_f W,
+  // rho_f (x_b - x_f) W. Positions relative to b, so that a ghost image's
+  // sums fold onto its owner unchanged. Valid in update_boundary().
+  enum { BS_W = 0, BS_P = 1, BS_D = 2, BS_V = 5, BS_R = 8, BS_N = 11 };
+  double **bsum;
 
   double **vaux;     // transport velocity v~ (fluid) / artificial velocity (boundary)
   int transport;     // 1: transport-velocity formulation, 0: advect with v
@@ -111,6 +122,13 @@ class FixSPHTVF : public Fix {
   std::vector<double> boundary_rho;  // (staged density; see setup_pre_force)
   int vaux_valid;    // vaux holds a transport velocity (not on a fresh start)
   std::vector<FixSPHSlip *> boundaries;
+  int boundary_bits;    // the union of their groups
+  int bsum_nmax;
+  // the listed boundary-fluid pairs (boundary atom, fluid atom) of the
+  // half list, collected when LAMMPS rebuilds it (neighbor->ncalls)
+  std::vector<int> bpairs;
+  bigint bpairs_build;
+  void boundary_sums();
   int check_every;       // health check interval in steps (0: off)
   double check_limit;    // largest accepted |rho/rho0 - 1| of a fluid atom
   int check_action;      // warn or stop

@@ -49,3 +49,21 @@ def test_steady_poiseuille_with_slip(tmp_path, Llo, Lup, tend, l2tol):
         else:
             Lm = slip_length_from_profile(y, u, wall, side, DX)
             assert abs(Lm - L) <= SLIP_TOL, (wall, Lm, L)
+
+
+def test_boundary_fixes_need_no_neighbour_list_of_their_own(tmp_path):
+    """Issue 14: fix sph/slip extrapolates from sums that fix sph/tvf takes
+    over the pair style's half list, so a scene with three slip boundaries
+    (both walls with slip and the ellipse with slip) builds one perpetual
+    list, the pair style's half list, straight from the bins (no full list
+    for the half list to be derived from). The flagship deck at b/dx 3 for
+    40 steps; what the sums give is checked by the slip tests above and by
+    the serial-against-MPI and newton on/off tests."""
+    out = run_lmp(EXAMPLES / "ellipse" / "in.ellipse", tmp_path,
+                  {"common": EXAMPLES / "common" / "ellipse_channel.lmp", "res": 3, "tend": 0.02,
+                   "Lup": 0.3, "Llo": 0.3, "Le": 0.5})
+    info = out[out.index("Neighbor list info"):]
+    info = info[:info.index("Setting up")]
+    assert "1 neighbor lists, perpetual/occasional/extra = 1 0 0" in info, info
+    assert "(1) pair sph/tvf, perpetual" in info and "half/bin/atomonly/newton" in info, info
+    assert "fix sph/slip" not in info, info
