@@ -38,6 +38,12 @@ CASES = {
     # the same at b/dx 10 (11,000 particles)
     "ellipse10": ("../examples/common/ellipse_channel.lmp", {"sph_slip": "in.ellipse_sph_slip"},
                   {"res": 10}),
+    # the study's flow: Re 10, the fluid started on the no-slip Poiseuille
+    # profile, so that the atoms move from the first step and LAMMPS rebuilds
+    # the neighbour list as often as in a developed run (about every 5 steps;
+    # the scenes above start at rest and hardly rebuild in a benchmark's steps)
+    "ellipse10flow": ("../examples/common/ellipse_channel.lmp", {"sph_slip": "in.ellipse_sph_slip"},
+                      {"res": 10, "Re": 10, "developed": 1}),
 }
 
 # CPU flags each pair kernel variant needs (as __builtin_cpu_supports checks them)

@@ -439,6 +439,8 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
     for (int j = 1; j <= atom->ntypes; j++)
       if (eta[i][j] != a.eta_all) a.eta_all = -1.0;
   if (!(a.eta_all >= 0.0)) a.eta_all = -1.0;
+  a.mass = atom->mass;
+  a.mass_all = -1.0;    // density_summation() sets it
   a.cutsq = cut_global * cut_global;
   a.hinv = 1.0 / kernel.h;
   a.dnorm = kernel.dnorm;
@@ -660,6 +662,35 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
 void PairSPHTVF::density_summation()
 {
   if (atom->nmax > nmax) grow(atom->nmax);
+  if (simd_variant != SPHSimd::SCALAR) {
+    // vectorised (bit-identical to eval_density with simd/sum ordered); it
+    // leaves the force loop of this step the packed pairs, as continuity() does
+    const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+    if (domain->dimension == 2) gather_continuity<2>(nall);
+    else gather_continuity<3>(nall);
+    double w0, dw;
+    switch (kernel.type) {
+      case SPHKernel::QUINTIC: SPHKernel::Quintic::eval(0.0, w0, dw); break;
+      case SPHKernel::WENDLAND_C2: SPHKernel::WendlandC2::eval(0.0, w0, dw); break;
+      default: SPHKernel::WendlandC4::eval(0.0, w0, dw);
+    }
+    const double *mass = atom->mass;
+    const int *type = atom->type;
+    for (int i = 0; i < nlocal; i++) rhosum[i] = mass[type[i]] * w0;
+    SPHSimd::Args args;
+    simd_args(args);
+    args.mass = mass;
+    args.mass_all = mass[1];
+    for (int t = 1; t <= atom->ntypes; t++)
+      if (mass[t] != args.mass_all) args.mass_all = -1.0;
+    if (!(args.mass_all >= 0.0)) args.mass_all = -1.0;
+    SPHSimd::density(simd_variant, args);
+    finish_density();
+    gcache_valid = 1;
+    gcache_step = update->ntimestep;
+    gcache_build = neighbor->ncalls;
+    return;
+  }
   switch (kernel.type) {
     case SPHKernel::QUINTIC: eval_density<SPHKernel::Quintic>(); break;
     case SPHKernel::WENDLAND_C2: eval_density<SPHKernel::WendlandC2>(); break;
@@ -667,11 +698,27 @@ void PairSPHTVF::density_summation()
   }
 }
 
+// the sums of the ghosts to their owners (newton), then rho of the fluid
+void PairSPHTVF::finish_density()
+{
+  if (force->newton_pair) {
+    comm_mode = 1;
+    comm_reverse = 1;
+    SPHSlipCompat::reverse_comm(comm, this);
+    comm_reverse = 3;
+  }
+  double *rho = atom->rho;
+  const int *mask = atom->mask;
+  const int fluidbit = fix_tvf->groupbit;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & fluidbit) rho[i] = kernel.wnorm * rhosum[i];
+}
+
 template <class K> void PairSPHTVF::eval_density()
 {
   double **x = atom->x;
-  double *rho = atom->rho, *mass = atom->mass;
-  int *type = atom->type, *mask = atom->mask;
+  double *mass = atom->mass;
+  int *type = atom->type;
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   const int newton = force->newton_pair;
   const double cutsq_g = cut_global * cut_global, hinv = 1.0 / kernel.h;
@@ -700,15 +747,7 @@ template <class K> void PairSPHTVF::eval_density()
     }
     rhosum[i] += sum;
   }
-  if (newton) {
-    comm_mode = 1;
-    comm_reverse = 1;
-    SPHSlipCompat::reverse_comm(comm, this);
-    comm_reverse = 3;
-  }
-  const int fluidbit = fix_tvf->groupbit;
-  for (int i = 0; i < nlocal; i++)
-    if (mask[i] & fluidbit) rho[i] = kernel.wnorm * rhosum[i];
+  finish_density();
 }
 
 /* ----------------------------------------------------------------------

@@ -145,6 +145,7 @@ class PairSPHTVF : public Pair {
   template <class K, int NEWTON, int DIM> void eval_continuity();
   template <class K, int NEWTON, int DIM> void eval_contact(int, int, int);
   template <class K> void eval_density();
+  void finish_density();
 };
 
 }    // namespace LAMMPS_NS

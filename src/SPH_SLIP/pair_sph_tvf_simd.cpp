@@ -54,3 +54,14 @@ void SPHSimd::force(int v, const Args &a)
   (void) a;
 #endif
 }
+
+void SPHSimd::density(int v, const Args &a)
+{
+#if SPH_SIMD_X86
+  if (v == AVX512) SPHSimdAVX512::density(a);
+  else if (v == AVX2) SPHSimdAVX2::density(a);
+#else
+  (void) v;
+  (void) a;
+#endif
+}

@@ -108,13 +108,18 @@ namespace SPHSimd {
     const int *type;
     double **eta;
     double eta_all;    // >= 0: the viscosity of every type pair (no per-pair lookup), else -1
+    const double *mass;    // per type (density summation)
+    double mass_all;       // >= 0: the mass of every type, else -1
     double cutsq, hinv, dnorm, pb, ddiff;
   };
 
   // the staged continuity pass and the force loop (CONT = 0) in variant v
-  // (AVX2 or AVX512, compiled and supported: the caller checks)
+  // (AVX2 or AVX512, compiled and supported: the caller checks), and the
+  // density summation (eval_density), which leaves the force loop the same
+  // packed pairs as the continuity pass
   void continuity(int v, const Args &a);
   void force(int v, const Args &a);
+  void density(int v, const Args &a);
 
 #if SPH_SIMD_X86
   // The thin vector wrappers: the width W, the double vector D, the mask M

@@ -43,6 +43,26 @@ SPH_SIMD_INLINE D deriv(SPHKernel::WendlandC4, D q)
   return -(14.0 / 3.0) * q * (1.0 + 2.5 * q) * a2 * a2 * a;
 }
 
+// w(q) of the kernels, as SPHKernel::<kernel>::eval
+SPH_SIMD_INLINE D value(SPHKernel::Quintic, D q)
+{
+  const D z = D{};
+  const D a = 3.0 - q, a2 = a * a, a4 = a2 * a2;
+  const D b = (q < 2.0) ? 2.0 - q : z, b2 = b * b, b4 = b2 * b2;
+  const D c = (q < 1.0) ? 1.0 - q : z, c2 = c * c, c4 = c2 * c2;
+  return a4 * a - 6.0 * b4 * b + 15.0 * c4 * c;
+}
+SPH_SIMD_INLINE D value(SPHKernel::WendlandC2, D q)
+{
+  const D a = 1.0 - 0.5 * q, a3 = a * a * a;
+  return a3 * a * (2.0 * q + 1.0);
+}
+SPH_SIMD_INLINE D value(SPHKernel::WendlandC4, D q)
+{
+  const D a = 1.0 - 0.5 * q, a2 = a * a, a5 = a2 * a2 * a;
+  return a5 * a * ((35.0 / 12.0) * q * q + 3.0 * q + 1.0);
+}
+
 // field off of the W records p[0..W-1]
 SPH_SIMD_INLINE D load(const double *const *p, int off)
 {
@@ -162,6 +182,87 @@ static SPH_SIMD_FN void continuity_loop(const SPHSimd::Args &a)
     if (!ORD)
       for (int l = 0; l < W; l++) dri += Dri[l];
     rhosum[i] += dri;
+    a.cnum[ii] = nc;
+    gc += jnum;
+    cj += jnum;
+    cg += jnum;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   density summation (PairSPHTVF::eval_density): rhosum_i = m_i w(0) (owned;
+   set by the caller) + sum_j m_j w_ij over every listed pair within the
+   cutoff, fluid or boundary. It also leaves, as the continuity pass does,
+   dW/dr / r of every list entry and the packed pairs with g != 0 without
+   the boundary-boundary ones, for the force loop of the same step
+------------------------------------------------------------------------- */
+
+template <class K, int NEWTON, int DIM, int ORD>
+static SPH_SIMD_FN void density_loop(const SPHSimd::Args &a)
+{
+  using C = PairSPHTVF::CLayout<DIM>;
+  const double *adata = a.adata;
+  double *rhosum = a.rhosum;
+  const double cutsq_g = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, mass_all = a.mass_all;
+  const int nlocal = a.nlocal, dummy = a.dummy;
+  const int *type = a.type;
+  const double *mass = a.mass;
+  const D lane = lanes(), z = D{};
+  double *gc = a.gcache;
+  int *cj = a.cj;
+  double *cg = a.cg;
+
+  for (int ii = 0; ii < a.inum; ii++) {
+    const int i = a.ilist[ii];
+    const double *ai = adata + (long) i * C::SIZE;
+    int nc = 0;
+    const int fluid_i = ai[C::VOL] > 0.0;
+    const double mi = mass[type[i]];
+    double sum = 0.0;
+    D Sum = z;    // lane sums (!ORD)
+    const int *jlist = a.firstneigh[i];
+    const int jnum = a.numneigh[i];
+    for (int jj = 0; jj < jnum; jj += W) {
+      const int rem = jnum - jj < W ? jnum - jj : W;
+      int jl[W];
+      const double *pj[W];
+      neighbours(jlist, jj, rem, dummy, adata, C::SIZE, jl, pj);
+      D f[C::SIZE];
+      load_record<C::SIZE>(pj, f);
+      const M listed = lane < (double) rem;
+      D rsq = z;
+      for (int k = 0; k < DIM; k++) {
+        const D dk = ai[C::X + k] - f[C::X + k];
+        rsq += dk * dk;
+      }
+      const M within = listed & (rsq < cutsq_g);
+      const D r = V::sqrt(rsq), q = r * hinv;
+      const D w = within ? value(K(), q) : z;
+      // the force loop's pairs, as the continuity pass packs them
+      M valid = within;
+      if (!fluid_i) valid &= (f[C::VOL] > 0.0);
+      D g = dnorm * deriv(K(), q) / r;
+      g = valid ? g : z;
+      storeu(gc + jj, g);
+      nc += V::pack(cg + nc, cj + nc, g, jl, rem);
+      D mj;
+      if (mass_all >= 0.0) mj = mass_all + z;
+      else
+        for (int l = 0; l < W; l++) mj[l] = l < rem ? mass[type[jl[l]]] : 0.0;
+      const D t = mj * w;
+      if (ORD)
+        for (int l = 0; l < rem; l++) sum += t[l];
+      else
+        Sum += t;
+      const D tj = mi * w;
+      for (int l = 0; l < rem; l++) {
+        const int tgt = (within[l] && (NEWTON || jl[l] < nlocal)) ? jl[l] : dummy;
+        rhosum[tgt] += tj[l];
+      }
+    }
+    if (!ORD)
+      for (int l = 0; l < W; l++) sum += Sum[l];
+    rhosum[i] += sum;
     a.cnum[ii] = nc;
     gc += jnum;
     cj += jnum;
@@ -364,6 +465,26 @@ template <int ORD> static SPH_SIMD_FN void force_o(const SPHSimd::Args &a)
 SPH_SIMD_FN void continuity(const SPHSimd::Args &a)
 {
   a.ordered ? continuity_o<1>(a) : continuity_o<0>(a);
+}
+
+template <class K, int ORD> static SPH_SIMD_FN void density_k(const SPHSimd::Args &a)
+{
+  if (a.dim == 2) a.newton ? density_loop<K, 1, 2, ORD>(a) : density_loop<K, 0, 2, ORD>(a);
+  else a.newton ? density_loop<K, 1, 3, ORD>(a) : density_loop<K, 0, 3, ORD>(a);
+}
+
+template <int ORD> static SPH_SIMD_FN void density_o(const SPHSimd::Args &a)
+{
+  switch (a.kernel) {
+    case SPHKernel::QUINTIC: density_k<SPHKernel::Quintic, ORD>(a); break;
+    case SPHKernel::WENDLAND_C2: density_k<SPHKernel::WendlandC2, ORD>(a); break;
+    default: density_k<SPHKernel::WendlandC4, ORD>(a);
+  }
+}
+
+SPH_SIMD_FN void density(const SPHSimd::Args &a)
+{
+  a.ordered ? density_o<1>(a) : density_o<0>(a);
 }
 
 SPH_SIMD_FN void force(const SPHSimd::Args &a)
