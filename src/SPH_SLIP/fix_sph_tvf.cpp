@@ -164,12 +164,11 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   restart_peratom = 1;
   // rho and the auxiliary velocity; its z component only in 3D (issue 14)
   comm_forward = domain->dimension == 3 ? 4 : 3;
-  // the boundary sums of ghost atoms (newton on)
-  comm_reverse = BS_N;
+  comm_reverse = 0;    // init(): the boundary sums of ghost atoms
   bsum = nullptr;
   bsum_nmax = 0;
   boundary_bits = 0;
-  bpairs_build = -1;
+  bpairs_stale = 1;
   if (check_every > 0) nevery = check_every;
   vector_flag = 1;
   size_vector = 8;
@@ -218,7 +217,9 @@ bool FixSPHTVF::groups_share_atoms(LAMMPS *lmp, int bits_a, int bits_b)
 
 int FixSPHTVF::setmask()
 {
-  return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE | (check_every > 0 ? END_OF_STEP : 0);
+  // POST_NEIGHBOR: the boundary-fluid pairs of the new list (boundary_sums)
+  return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE | POST_NEIGHBOR | MIN_POST_NEIGHBOR |
+      (check_every > 0 ? END_OF_STEP : 0);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -249,7 +250,10 @@ void FixSPHTVF::init()
       boundaries.push_back(dynamic_cast<FixSPHSlip *>(modify->fix[i]));
   boundary_bits = 0;
   for (auto b : boundaries) boundary_bits |= b->groupbit;
-  bpairs_build = -1;    // groups may have changed between runs
+  bpairs_stale = 1;    // groups may have changed between runs
+  // the boundary sums of ghost atoms (newton on): only with boundary fixes
+  // (init() comes before comm->init(), which sizes the buffers)
+  comm_reverse = boundaries.empty() ? 0 : BS_N;
 
   if (dt_factor > 0.0) {
     const double dt = auto_timestep();
@@ -508,9 +512,10 @@ void FixSPHTVF::boundary_sums()
     }
   };
   // the pairs to visit change only when LAMMPS rebuilds the list (atoms
-  // are sorted and exchanged only then, groups do not change in a run)
-  if (bpairs_build != neighbor->ncalls) {
-    bpairs_build = neighbor->ncalls;
+  // are sorted and exchanged only then; post_neighbor() says so), or when
+  // init() ran (groups may have changed)
+  if (bpairs_stale) {
+    bpairs_stale = 0;
     bpairs.clear();
     const NeighList *list = pair->list;
     for (int ii = 0; ii < list->inum; ii++) {
@@ -906,5 +911,6 @@ void FixSPHTVF::unpack_forward_comm(int n, int first, double *buf)
 
 double FixSPHTVF::memory_usage()
 {
-  return (double) atom->nmax * (3 + NKICK) * sizeof(double) + (double) bsum_nmax * BS_N * sizeof(double);
+  return (double) atom->nmax * (3 + NKICK) * sizeof(double) + (double) bsum_nmax * BS_N * sizeof(double) +
+      (double) bpairs.capacity() * sizeof(int);
 }

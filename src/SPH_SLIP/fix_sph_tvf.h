@@ -46,6 +46,9 @@ class FixSPHTVF : public Fix {
   void pre_force(int) override;
   void final_integrate() override;
   void end_of_step() override;
+  void setup_post_neighbor() override { bpairs_stale = 1; }
+  void post_neighbor() override { bpairs_stale = 1; }
+  void min_post_neighbor() override { bpairs_stale = 1; }
   void reset_dt() override;
   double compute_vector(int) override;
   void post_run() override;
@@ -125,9 +128,9 @@ class FixSPHTVF : public Fix {
   int boundary_bits;    // the union of their groups
   int bsum_nmax;
   // the listed boundary-fluid pairs (boundary atom, fluid atom) of the
-  // half list, collected when LAMMPS rebuilds it (neighbor->ncalls)
+  // half list, collected again after LAMMPS rebuilds it (post_neighbor)
   std::vector<int> bpairs;
-  bigint bpairs_build;
+  int bpairs_stale;
   void boundary_sums();
   int check_every;       // health check interval in steps (0: off)
   double check_limit;    // largest accepted |rho/rho0 - 1| of a fluid atom
