@@ -36,6 +36,8 @@ class FixSPHSlip : public Fix, public SPHSurface {
 
   // called by fix sph/tvf before the force: artificial velocity, density
   void update_boundary();
+  // the fix sph/tvf of its last init() (nullptr before the first)
+  const class FixSPHTVF *hub_fix() const { return hub; }
 
   // plane wall or cylindrical container geometry (used when no other
   // surface is attached)

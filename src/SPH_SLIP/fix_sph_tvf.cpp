@@ -244,13 +244,7 @@ void FixSPHTVF::init()
     error->all(FLERR, "Fix sph/tvf {}: timestep {} must be > 0 (or let dt/auto choose it)", id,
                update->dt);
 
-  boundaries.clear();
-  for (int i = 0; i < modify->nfix; i++)
-    if (strcmp(modify->fix[i]->style, "sph/slip") == 0)
-      boundaries.push_back(dynamic_cast<FixSPHSlip *>(modify->fix[i]));
-  boundary_bits = 0;
-  for (auto b : boundaries) boundary_bits |= b->groupbit;
-  bpairs_stale = 1;    // groups may have changed between runs
+  collect_boundaries();
   // the boundary sums of ghost atoms (newton on): only with boundary fixes
   // (init() comes before comm->init(), which sizes the buffers)
   comm_reverse = boundaries.empty() ? 0 : BS_N;
@@ -335,6 +329,13 @@ void FixSPHTVF::reset_dt()
 
 void FixSPHTVF::setup_pre_force(int /*vflag*/)
 {
+  // 'run N pre no' skips init(): the boundary fixes of now, each set up
+  // against this fix by an init() (a fix sph/slip defined since needs one)
+  collect_boundaries();
+  for (auto b : boundaries)
+    if (b->hub_fix() != this)
+      error->all(FLERR, "Fix sph/slip {} was defined after the last setup: run it with 'pre yes'",
+                 b->id);
   double **v = atom->v;
   double *rho = atom->rho;
   int *mask = atom->mask;
@@ -455,6 +456,20 @@ void FixSPHTVF::pre_force(int /*vflag*/)
   }
   update_boundaries();
   comm_ghosts();
+}
+
+// the fix sph/slip instances of the input (init(), and setup_pre_force(),
+// since 'run N pre no' skips init(): an unfix in between would leave a
+// pointer to a deleted fix)
+void FixSPHTVF::collect_boundaries()
+{
+  boundaries.clear();
+  for (int i = 0; i < modify->nfix; i++)
+    if (strcmp(modify->fix[i]->style, "sph/slip") == 0)
+      boundaries.push_back(dynamic_cast<FixSPHSlip *>(modify->fix[i]));
+  boundary_bits = 0;
+  for (auto b : boundaries) boundary_bits |= b->groupbit;
+  bpairs_stale = 1;    // groups may have changed between runs
 }
 
 void FixSPHTVF::update_boundaries()

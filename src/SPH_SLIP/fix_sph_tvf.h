@@ -132,6 +132,7 @@ class FixSPHTVF : public Fix {
   std::vector<int> bpairs;
   int bpairs_stale;
   void boundary_sums();
+  void collect_boundaries();
   int check_every;       // health check interval in steps (0: off)
   double check_limit;    // largest accepted |rho/rho0 - 1| of a fluid atom
   int check_action;      // warn or stop
