@@ -198,19 +198,33 @@ def test_silent_failure_of_the_high_re_channel_is_caught(tmp_path):
     Euler acoustic coupling was the failure (doc/integration.rst).
 
     The package says so itself: fix sph/tvf's health check (every 100 steps,
-    limit 3%, the deck's default) prints a WARNING for each.  The judge samples
-    every 50 steps, so each first warning comes at most one check interval
-    after the judge's first failing sample, and not before it."""
-    base = BENCH.run_case(_scene("chan_re1000", tend=4.0), "kicked", tmp_path)
+    limit 3%, the deck's default) prints a WARNING for each. It reports what
+    is there at its own steps. The judge samples every 50 steps, so at
+    each check step it sees the same state: the first warning is at the
+    first check step where the judge's sample shows the failure, and never
+    before the judge's first failing sample. (The first failing sample can be
+    earlier than that check step: a particle that crosses a wall and comes
+    back between two checks, as happens on some round-off paths of this
+    exploding run, is seen by the judge only.)"""
+    sc = _scene("chan_re1000", tend=4.0)
+    base = BENCH.run_case(sc, "kicked", tmp_path)
     assert base["rc"] == 0 and base["reached"]
     assert {"density", "wall crossing"} <= set(_names(base))
     out = (tmp_path / "chan_re1000" / "kicked" / "stdout.txt").read_text()
     first = {f[0]: f[1] for f in reversed(base["failures"])}
+    series = BENCH.load_series(tmp_path / "chan_re1000" / "kicked" / "series.dat")
+    sample_step = np.rint(series[:, 0] / base["dt"]).astype(int)
+    present = {"density": series[:, 2] > sc.drho_max,
+               "wall": (series[:, 4] < -sc.d) | (series[:, 5] > sc.d)}
     for what, name in (("density", "density"), ("wall", "wall crossing")):
         steps = _warning_steps(out, what)
         assert steps, f"no health-check warning about {what}"
         judged = round(first[name] / base["dt"])
-        assert judged <= steps[0] <= judged + 100, (what, steps[0], judged)
+        assert steps[0] >= judged, (what, steps[0], judged)
+        at_checks = {int(s): bool(p) for s, p in zip(sample_step, present[what]) if s % 100 == 0}
+        assert at_checks.get(steps[0]), (what, steps[0], "no failure in the judge's sample there")
+        missed = [s for s, p in at_checks.items() if p and s < steps[0]]
+        assert not missed, (what, steps[0], missed)
     staged = BENCH.run_case(_scene("chan_re1000", tend=4.0), "base", tmp_path)
     assert staged["status"] == "stable", staged["failures"]
     assert "WARNING: Fix sph/tvf" not in (tmp_path / "chan_re1000" / "base" / "stdout.txt").read_text()
