@@ -108,6 +108,29 @@ SPH_SIMD_INLINE void neighbours(const int *jlist, int jj, int rem, int dummy, co
   }
 }
 
+// a sum of atom i: ORD adds the lanes l < rem in list order (the scalar
+// kernel's order), else per lane (the lanes added by lane_total at the end)
+template <int ORD> SPH_SIMD_INLINE void add_i(double &sum, D &lanesum, D t, int rem)
+{
+  if (ORD)
+    for (int l = 0; l < rem; l++) sum += t[l];
+  else
+    lanesum += t;
+}
+template <int ORD> SPH_SIMD_INLINE double lane_total(double sum, D lanesum)
+{
+  if (!ORD)
+    for (int l = 0; l < W; l++) sum += lanesum[l];
+  return sum;
+}
+// s[j] += t for the lanes of m that are owned or (NEWTON) ghosts; the others
+// add to the padding slot dummy, so that the loop has no branch
+template <int NEWTON> SPH_SIMD_INLINE void add_j(double *s, const int *jl, D t, M m, int rem,
+                                                 int nlocal, int dummy)
+{
+  for (int l = 0; l < rem; l++) s[(m[l] && (NEWTON || jl[l] < nlocal)) ? jl[l] : dummy] += t[l];
+}
+
 /* ----------------------------------------------------------------------
    continuity pass (PairSPHTVF::eval_continuity)
 ------------------------------------------------------------------------- */
@@ -165,23 +188,10 @@ static SPH_SIMD_FN void continuity_loop(const SPHSimd::Args &a)
       for (int k = 0; k < DIM; k++) vce += (ai[C::V + k] - f[C::V + k]) * d[k];
       vce *= g;
       const D dd = ddiff != 0.0 ? ddiff * (rho_i - rho_j) * g : z;
-      if (fluid_i) {
-        const D t = vol_j * (rho_i * vce + dd);
-        if (ORD)
-          for (int l = 0; l < rem; l++) dri += t[l];    // the list order, as the scalar sum
-        else
-          Dri += t;
-      }
-      const D tj = vol_i * (rho_j * vce - dd);
-      const M wj = inside & fluid_j;
-      for (int l = 0; l < rem; l++) {
-        const int t = (wj[l] && (NEWTON || jl[l] < nlocal)) ? jl[l] : dummy;
-        rhosum[t] += tj[l];
-      }
+      if (fluid_i) add_i<ORD>(dri, Dri, vol_j * (rho_i * vce + dd), rem);
+      add_j<NEWTON>(rhosum, jl, vol_i * (rho_j * vce - dd), inside & fluid_j, rem, nlocal, dummy);
     }
-    if (!ORD)
-      for (int l = 0; l < W; l++) dri += Dri[l];
-    rhosum[i] += dri;
+    rhosum[i] += lane_total<ORD>(dri, Dri);
     a.cnum[ii] = nc;
     gc += jnum;
     cj += jnum;
@@ -249,20 +259,10 @@ static SPH_SIMD_FN void density_loop(const SPHSimd::Args &a)
       if (mass_all >= 0.0) mj = mass_all + z;
       else
         for (int l = 0; l < W; l++) mj[l] = l < rem ? mass[type[jl[l]]] : 0.0;
-      const D t = mj * w;
-      if (ORD)
-        for (int l = 0; l < rem; l++) sum += t[l];
-      else
-        Sum += t;
-      const D tj = mi * w;
-      for (int l = 0; l < rem; l++) {
-        const int tgt = (within[l] && (NEWTON || jl[l] < nlocal)) ? jl[l] : dummy;
-        rhosum[tgt] += tj[l];
-      }
+      add_i<ORD>(sum, Sum, mj * w, rem);
+      add_j<NEWTON>(rhosum, jl, mi * w, within, rem, nlocal, dummy);
     }
-    if (!ORD)
-      for (int l = 0; l < W; l++) sum += Sum[l];
-    rhosum[i] += sum;
+    rhosum[i] += lane_total<ORD>(sum, Sum);
     a.cnum[ii] = nc;
     gc += jnum;
     cj += jnum;
@@ -444,52 +444,28 @@ template <class K, int ORD> static SPH_SIMD_FN void force_k(const SPHSimd::Args 
 #undef SPH_SIMD_FORCE
 }
 
-template <int ORD> static SPH_SIMD_FN void continuity_o(const SPHSimd::Args &a)
-{
-  switch (a.kernel) {
-    case SPHKernel::QUINTIC: continuity_k<SPHKernel::Quintic, ORD>(a); break;
-    case SPHKernel::WENDLAND_C2: continuity_k<SPHKernel::WendlandC2, ORD>(a); break;
-    default: continuity_k<SPHKernel::WendlandC4, ORD>(a);
-  }
-}
-
-template <int ORD> static SPH_SIMD_FN void force_o(const SPHSimd::Args &a)
-{
-  switch (a.kernel) {
-    case SPHKernel::QUINTIC: force_k<SPHKernel::Quintic, ORD>(a); break;
-    case SPHKernel::WENDLAND_C2: force_k<SPHKernel::WendlandC2, ORD>(a); break;
-    default: force_k<SPHKernel::WendlandC4, ORD>(a);
-  }
-}
-
-SPH_SIMD_FN void continuity(const SPHSimd::Args &a)
-{
-  a.ordered ? continuity_o<1>(a) : continuity_o<0>(a);
-}
-
 template <class K, int ORD> static SPH_SIMD_FN void density_k(const SPHSimd::Args &a)
 {
   if (a.dim == 2) a.newton ? density_loop<K, 1, 2, ORD>(a) : density_loop<K, 0, 2, ORD>(a);
   else a.newton ? density_loop<K, 1, 3, ORD>(a) : density_loop<K, 0, 3, ORD>(a);
 }
 
-template <int ORD> static SPH_SIMD_FN void density_o(const SPHSimd::Args &a)
-{
-  switch (a.kernel) {
-    case SPHKernel::QUINTIC: density_k<SPHKernel::Quintic, ORD>(a); break;
-    case SPHKernel::WENDLAND_C2: density_k<SPHKernel::WendlandC2, ORD>(a); break;
-    default: density_k<SPHKernel::WendlandC4, ORD>(a);
-  }
-}
+// the entry point NAME of this target: the kernel and simd/sum dispatch
+// over NAME##_k<K, ORD>
+#define SPH_SIMD_ENTRY(NAME)                                                           \
+  template <int ORD> static SPH_SIMD_FN void NAME##_o(const SPHSimd::Args &a)          \
+  {                                                                                    \
+    switch (a.kernel) {                                                                \
+      case SPHKernel::QUINTIC: NAME##_k<SPHKernel::Quintic, ORD>(a); break;            \
+      case SPHKernel::WENDLAND_C2: NAME##_k<SPHKernel::WendlandC2, ORD>(a); break;     \
+      default: NAME##_k<SPHKernel::WendlandC4, ORD>(a);                                \
+    }                                                                                  \
+  }                                                                                    \
+  SPH_SIMD_FN void NAME(const SPHSimd::Args &a) { a.ordered ? NAME##_o<1>(a) : NAME##_o<0>(a); }
 
-SPH_SIMD_FN void density(const SPHSimd::Args &a)
-{
-  a.ordered ? density_o<1>(a) : density_o<0>(a);
-}
-
-SPH_SIMD_FN void force(const SPHSimd::Args &a)
-{
-  a.ordered ? force_o<1>(a) : force_o<0>(a);
-}
+SPH_SIMD_ENTRY(continuity)
+SPH_SIMD_ENTRY(force)
+SPH_SIMD_ENTRY(density)
+#undef SPH_SIMD_ENTRY
 
 #undef SPH_SIMD_INLINE
