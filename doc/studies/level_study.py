@@ -46,9 +46,13 @@ def autocorr_period(t, s):
     zero = np.argmax(ac < 0)
     if zero == 0:
         return math.nan
-    k = zero + int(np.argmax(ac[zero:]))
-    if k <= zero or k >= len(ac) - 1:
+    # the first local maximum (above 0) after the first zero: the global one
+    # can be a later multiple of the period
+    peaks = [k for k in range(zero + 1, len(ac) - 1)
+             if ac[k] > 0 and ac[k - 1] < ac[k] >= ac[k + 1]]
+    if not peaks:
         return math.nan
+    k = peaks[0]
     a, b, c = ac[k - 1], ac[k], ac[k + 1]
     shift = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
     return float((k + shift) * (t[1] - t[0]))
