@@ -81,21 +81,6 @@ namespace SPHSlipCompat {
 #endif
   }
 
-  // perpetual full list for a fix (every owned atom sees all its neighbours)
-  inline void request_fix_full(Neighbor *neighbor, Fix *fix, int instance)
-  {
-#if SPH_SLIP_NEW_NEIGH
-    (void) instance;
-    neighbor->add_request(fix, NeighConst::REQ_FULL);
-#else
-    int irequest = neighbor->request(fix, instance);
-    neighbor->requests[irequest]->pair = 0;
-    neighbor->requests[irequest]->fix = 1;
-    neighbor->requests[irequest]->half = 0;
-    neighbor->requests[irequest]->full = 1;
-#endif
-  }
-
 }    // namespace SPHSlipCompat
 }    // namespace LAMMPS_NS
 
