@@ -33,35 +33,20 @@ namespace SPHSimdAVX512 {
 }    // namespace LAMMPS_NS
 #endif
 
-void SPHSimd::continuity(int v, const Args &a)
-{
+// the run-time choice of the target for each entry point
 #if SPH_SIMD_X86
-  if (v == AVX512) SPHSimdAVX512::continuity(a);
-  else if (v == AVX2) SPHSimdAVX2::continuity(a);
+#define SPH_SIMD_DISPATCH(NAME)                                 \
+  void SPHSimd::NAME(int v, const Args &a)                      \
+  {                                                             \
+    if (v == AVX512) SPHSimdAVX512::NAME(a);                    \
+    else if (v == AVX2) SPHSimdAVX2::NAME(a);                   \
+  }
 #else
-  (void) v;
-  (void) a;
+#define SPH_SIMD_DISPATCH(NAME) \
+  void SPHSimd::NAME(int, const Args &) {}
 #endif
-}
 
-void SPHSimd::force(int v, const Args &a)
-{
-#if SPH_SIMD_X86
-  if (v == AVX512) SPHSimdAVX512::force(a);
-  else if (v == AVX2) SPHSimdAVX2::force(a);
-#else
-  (void) v;
-  (void) a;
-#endif
-}
-
-void SPHSimd::density(int v, const Args &a)
-{
-#if SPH_SIMD_X86
-  if (v == AVX512) SPHSimdAVX512::density(a);
-  else if (v == AVX2) SPHSimdAVX2::density(a);
-#else
-  (void) v;
-  (void) a;
-#endif
-}
+SPH_SIMD_DISPATCH(continuity)
+SPH_SIMD_DISPATCH(force)
+SPH_SIMD_DISPATCH(density)
+#undef SPH_SIMD_DISPATCH

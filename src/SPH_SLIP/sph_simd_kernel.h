@@ -131,6 +131,28 @@ template <int NEWTON> SPH_SIMD_INLINE void add_j(double *s, const int *jl, D t, 
   for (int l = 0; l < rem; l++) s[(m[l] && (NEWTON || jl[l] < nlocal)) ? jl[l] : dummy] += t[l];
 }
 
+// the chunk of W neighbours of a list from jj on: their indices jl (the
+// padding record past the end) and their SIZE record fields f; returns how
+// many are listed (rem <= W)
+template <int SIZE> SPH_SIMD_INLINE int next_chunk(const int *jlist, int jj, int jnum, int dummy,
+                                                   const double *adata, int *jl, D *f)
+{
+  const int rem = jnum - jj < W ? jnum - jj : W;
+  const double *pj[W];
+  neighbours(jlist, jj, rem, dummy, adata, SIZE, jl, pj);
+  load_record<SIZE>(pj, f);
+  return rem;
+}
+// dW/dr / r of the chunk for the force loop of this step: all W slots into
+// the list-entry cache gc (past jnum they belong to the next atom, which
+// writes them after this one; gcache has PAD doubles at its end), and the
+// pairs with g != 0 packed in list order to cg, cj from nc on (returns nc)
+SPH_SIMD_INLINE int keep_pairs(double *gc, double *cg, int *cj, int nc, D g, const int *jl, int rem)
+{
+  storeu(gc, g);
+  return nc + V::pack(cg + nc, cj + nc, g, jl, rem);
+}
+
 /* ----------------------------------------------------------------------
    continuity pass (PairSPHTVF::eval_continuity)
 ------------------------------------------------------------------------- */
@@ -159,12 +181,9 @@ static SPH_SIMD_FN void continuity_loop(const SPHSimd::Args &a)
     const int *jlist = a.firstneigh[i];
     const int jnum = a.numneigh[i];
     for (int jj = 0; jj < jnum; jj += W) {
-      const int rem = jnum - jj < W ? jnum - jj : W;
       int jl[W];
-      const double *pj[W];
-      neighbours(jlist, jj, rem, dummy, adata, C::SIZE, jl, pj);
       D f[C::SIZE];
-      load_record<C::SIZE>(pj, f);
+      const int rem = next_chunk<C::SIZE>(jlist, jj, jnum, dummy, adata, jl, f);
       const D volj = f[C::VOL];
       const M fluid_j = volj > 0.0;
       M valid = lane < (double) rem;
@@ -178,11 +197,7 @@ static SPH_SIMD_FN void continuity_loop(const SPHSimd::Args &a)
       const D r = V::sqrt(rsq);
       D g = dnorm * deriv(K(), r * hinv) / r;
       g = inside ? g : z;
-      // all W slots: past jnum they belong to the next atom, which writes
-      // them after this one (gcache has PAD doubles at its end)
-      storeu(gc + jj, g);
-      // the pairs the force loop evaluates (g != 0), packed in list order
-      nc += V::pack(cg + nc, cj + nc, g, jl, rem);
+      nc = keep_pairs(gc + jj, cg, cj, nc, g, jl, rem);
       const D rho_j = f[C::RHO], vol_j = vabs(volj);
       D vce = z;
       for (int k = 0; k < DIM; k++) vce += (ai[C::V + k] - f[C::V + k]) * d[k];
@@ -233,12 +248,9 @@ static SPH_SIMD_FN void density_loop(const SPHSimd::Args &a)
     const int *jlist = a.firstneigh[i];
     const int jnum = a.numneigh[i];
     for (int jj = 0; jj < jnum; jj += W) {
-      const int rem = jnum - jj < W ? jnum - jj : W;
       int jl[W];
-      const double *pj[W];
-      neighbours(jlist, jj, rem, dummy, adata, C::SIZE, jl, pj);
       D f[C::SIZE];
-      load_record<C::SIZE>(pj, f);
+      const int rem = next_chunk<C::SIZE>(jlist, jj, jnum, dummy, adata, jl, f);
       const M listed = lane < (double) rem;
       D rsq = z;
       for (int k = 0; k < DIM; k++) {
@@ -253,8 +265,7 @@ static SPH_SIMD_FN void density_loop(const SPHSimd::Args &a)
       if (!fluid_i) valid &= (f[C::VOL] > 0.0);
       D g = dnorm * deriv(K(), q) / r;
       g = valid ? g : z;
-      storeu(gc + jj, g);
-      nc += V::pack(cg + nc, cj + nc, g, jl, rem);
+      nc = keep_pairs(gc + jj, cg, cj, nc, g, jl, rem);
       D mj;
       if (mass_all >= 0.0) mj = mass_all + z;
       else
@@ -305,12 +316,9 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
     const int jnum = GC ? a.cnum[ii] : a.numneigh[i];
 
     for (int jj = 0; jj < jnum; jj += W) {
-      const int rem = jnum - jj < W ? jnum - jj : W;
       int jl[W];
-      const double *pj[W];
-      neighbours(jlist, jj, rem, dummy, adata, L::SIZE, jl, pj);
       D f[L::SIZE];
-      load_record<L::SIZE>(pj, f);
+      const int rem = next_chunk<L::SIZE>(jlist, jj, jnum, dummy, adata, jl, f);
       const D volj = f[L::VOL];
       const M fluid_j = volj > 0.0;
       M valid = lane < (double) rem;
