@@ -231,8 +231,12 @@ def pair_settings(log_text):
         return None
     args = line[2:]
     out = dict(rc=float(args[0]), kernel="quintic", chi=0.0, rho0=1.0)
+    # word-valued keywords (kernel, simd, simd/sum, prune auto|no) stay words
     for k, v in zip(args[1::2], args[2::2]):
-        out[k] = v if k == "kernel" else float(v)
+        try:
+            out[k] = v if k == "kernel" else float(v)
+        except ValueError:
+            out[k] = v
     if out["kernel"] in KERNEL_SUPPORT:
         out["h"] = out["rc"] / KERNEL_SUPPORT[out["kernel"]]
     return out

@@ -168,7 +168,6 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   bsum = nullptr;
   bsum_nmax = 0;
   boundary_bits = 0;
-  bpairs_stale = 1;
   if (check_every > 0) nevery = check_every;
   vector_flag = 1;
   size_vector = 8;
@@ -220,6 +219,11 @@ int FixSPHTVF::setmask()
   // POST_NEIGHBOR: the boundary-fluid pairs of the new list (boundary_sums)
   return INITIAL_INTEGRATE | PRE_FORCE | FINAL_INTEGRATE | POST_NEIGHBOR | MIN_POST_NEIGHBOR |
       (check_every > 0 ? END_OF_STEP : 0);
+}
+
+void FixSPHTVF::post_neighbor()
+{
+  if (pair) pair->list_rebuilt();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -366,6 +370,7 @@ void FixSPHTVF::setup_pre_force(int /*vflag*/)
 
 void FixSPHTVF::setup(int /*vflag*/)
 {
+  prunes_at_setup = pair->prune_count;
   run_dev_max = run_dev_warned = 0.0;
   run_dev_step = -1;
   if (keep_boundary_rho) {
@@ -469,7 +474,7 @@ void FixSPHTVF::collect_boundaries()
       boundaries.push_back(dynamic_cast<FixSPHSlip *>(modify->fix[i]));
   boundary_bits = 0;
   for (auto b : boundaries) boundary_bits |= b->groupbit;
-  bpairs_stale = 1;    // groups may have changed between runs
+  if (pair) pair->list_rebuilt();    // groups may have changed between runs
 }
 
 void FixSPHTVF::update_boundaries()
@@ -526,26 +531,8 @@ void FixSPHTVF::boundary_sums()
       s[BS_R + k] += rho[f] * d[k] * w;
     }
   };
-  // the pairs to visit change only when LAMMPS rebuilds the list (atoms
-  // are sorted and exchanged only then; post_neighbor() says so), or when
-  // init() ran (groups may have changed)
-  if (bpairs_stale) {
-    bpairs_stale = 0;
-    bpairs.clear();
-    const NeighList *list = pair->list;
-    for (int ii = 0; ii < list->inum; ii++) {
-      const int i = list->ilist[ii];
-      const int bi = mask[i] & bbits, fi = mask[i] & fbit;
-      if (!bi && !fi) continue;
-      const int *jlist = list->firstneigh[i];
-      const int jnum = list->numneigh[i];
-      for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
-        if (bi && (mask[j] & fbit)) bpairs.push_back(i), bpairs.push_back(j);
-        if (fi && (mask[j] & bbits) && (newton || j < nlocal)) bpairs.push_back(j), bpairs.push_back(i);
-      }
-    }
-  }
+  // the pair style's boundary-fluid pairs (collected when its list changes)
+  const std::vector<int> &bpairs = pair->boundary_pairs(bbits);
   const int np = (int) bpairs.size() / 2;
   const int *bp = bpairs.data();
   for (int k = 0; k < np; k++) {
@@ -763,6 +750,14 @@ void FixSPHTVF::end_of_step()
 // second peak below twice the first warning is otherwise never reported)
 void FixSPHTVF::post_run()
 {
+  // how often the pair style pruned its list (to choose the neighbor skin)
+  if (pair && pair->prune_skin > 0.0 && update->nsteps > 0) {
+    bigint mine = pair->prune_count - prunes_at_setup, most = 0;
+    MPI_Allreduce(&mine, &most, 1, MPI_LMP_BIGINT, MPI_MAX, world);
+    if (comm->me == 0)
+      utils::logmesg(lmp, "Pair sph/tvf: {} prunings of the neighbour list in this run (the most of one rank; "
+                     "cutoff + {:.6g}, neighbor skin {:.6g})\n", most, pair->prune_skin, neighbor->skin);
+  }
   if (check_every <= 0 || !(run_dev_max > check_limit) || !(run_dev_max > run_dev_warned)) return;
   if (comm->me == 0)
     error->warning(FLERR,
@@ -926,6 +921,6 @@ void FixSPHTVF::unpack_forward_comm(int n, int first, double *buf)
 
 double FixSPHTVF::memory_usage()
 {
-  return (double) atom->nmax * (3 + NKICK) * sizeof(double) + (double) bsum_nmax * BS_N * sizeof(double) +
-      (double) bpairs.capacity() * sizeof(int);
+  // the boundary pairs belong to the pair style (its memory_usage)
+  return (double) atom->nmax * (3 + NKICK) * sizeof(double) + (double) bsum_nmax * BS_N * sizeof(double);
 }

@@ -46,12 +46,14 @@ class FixSPHTVF : public Fix {
   void pre_force(int) override;
   void final_integrate() override;
   void end_of_step() override;
-  void setup_post_neighbor() override { bpairs_stale = 1; }
-  void post_neighbor() override { bpairs_stale = 1; }
-  void min_post_neighbor() override { bpairs_stale = 1; }
+  // a new LAMMPS list: new boundary pairs, and the pair style prunes it anew
+  void setup_post_neighbor() override { post_neighbor(); }
+  void post_neighbor() override;
+  void min_post_neighbor() override { post_neighbor(); }
   void reset_dt() override;
   double compute_vector(int) override;
   void post_run() override;
+  bigint prunes_at_setup = 0;    // the pair's prune count at setup (post_run)
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -129,8 +131,6 @@ class FixSPHTVF : public Fix {
   int bsum_nmax;
   // the listed boundary-fluid pairs (boundary atom, fluid atom) of the
   // half list, collected again after LAMMPS rebuilds it (post_neighbor)
-  std::vector<int> bpairs;
-  int bpairs_stale;
   void boundary_sums();
   void collect_boundaries();
   int check_every;       // health check interval in steps (0: off)

@@ -33,8 +33,20 @@ using namespace LAMMPS_NS;
 PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
     Pair(lmp), bgforce(nullptr), lever(nullptr), eta(nullptr), nmax(0), rhosum(nullptr), comm_mode(0),
     staged(0), fix_tvf(nullptr), adata(nullptr), acc(nullptr), gcache(nullptr), gcache_max(0),
-    gcache_valid(0), gcache_use(0), gcache_step(-1), gcache_build(-1)
+    gcache_valid(0), gcache_use(0), gcache_step(-1), gcache_build(-1), gcache_prune(-1)
 {
+  prune_count = 0;
+  prune_skin = 0.0;
+  prune_request = -1.0;
+  prune_stale = 1;
+  prune_bits = 0;
+  prune_checked = -1;
+  pl_nmax = pl_nall = 0;
+  pl_pmax = 0;
+  pl_num = pl_pairs = pl_bnear = nullptr;
+  pl_x = nullptr;
+  bf_bits = 0;
+  bf_stale = 1;
   simd_request = SPHSimd::AUTO;
   simd_variant = SPHSimd::SCALAR;
   simd_logged = -1;
@@ -68,6 +80,10 @@ PairSPHTVF::~PairSPHTVF()
   memory->destroy(simd_cj);
   memory->destroy(simd_cg);
   memory->destroy(simd_cnum);
+  memory->destroy(pl_num);
+  memory->destroy(pl_pairs);
+  memory->destroy(pl_bnear);
+  memory->destroy(pl_x);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -104,6 +120,7 @@ void PairSPHTVF::grow(int n)
    pair_style sph/tvf cutoff c value [rho0 value] [pb value] [chi value]
                       [delta value] [kernel quintic|wendland/c2|wendland/c4]
                       [simd auto|scalar|avx2|avx512] [simd/sum lanes|ordered]
+                      [prune auto|no|value]
 ------------------------------------------------------------------------- */
 
 void PairSPHTVF::settings(int narg, char **arg)
@@ -119,6 +136,7 @@ void PairSPHTVF::settings(int narg, char **arg)
   kernel_type = SPHKernel::QUINTIC;
   simd_request = SPHSimd::AUTO;
   simd_sum_request = -1;
+  prune_request = -1.0;
 
   int iarg = 1;
   while (iarg < narg) {
@@ -153,6 +171,16 @@ void PairSPHTVF::settings(int narg, char **arg)
       simd_sum_request = SPHSimd::parse_sum(val);
       if (simd_sum_request < 0)
         error->all(FLERR, "Pair style sph/tvf: simd/sum {} must be lanes or ordered", val);
+    } else if (strcmp(key, "prune") == 0) {
+      if (strcmp(val, "auto") == 0) prune_request = -1.0;
+      else if (strcmp(val, "no") == 0) prune_request = 0.0;
+      else {
+        if (!utils::is_double(val))
+          error->all(FLERR, "Pair style sph/tvf: prune {} must be auto, no or a distance > 0", val);
+        prune_request = SPHSlipParse::finite(FLERR, "Pair sph/tvf", val, lmp);
+        if (prune_request <= 0.0)
+          error->all(FLERR, "Pair style sph/tvf: prune skin {} must be > 0 (or auto, no)", val);
+      }
     } else
       error->all(FLERR, "Illegal pair_style sph/tvf command: unknown keyword {}", key);
     iarg += 2;
@@ -247,6 +275,193 @@ void PairSPHTVF::init_style()
                    : simd_ordered ? "; sums in list order, bit-identical to scalar"
                                   : "; sums per lane");
   simd_logged = logkey;
+
+  // the pruned list pays where LAMMPS' skin is at least twice the prune
+  // skin (auto: 0.1 cutoff, 0.3 dx with the quintic kernel); with a skin
+  // that small the list is rebuilt about as often as it would be pruned
+  const double skin = neighbor->skin;
+  prune_skin = prune_request >= 0.0 ? prune_request : skin >= 0.2 * cut_global ? 0.1 * cut_global : 0.0;
+  if (prune_request > skin)
+    error->all(FLERR, "Pair style sph/tvf: prune skin {} exceeds the neighbor skin {}", prune_request, skin);
+  prune_stale = 1;
+  const std::string prunemsg = prune_skin > 0.0
+      ? fmt::format("Pair sph/tvf: the pair passes visit LAMMPS' list pruned to cutoff + {:.6g} "
+                    "(neighbor skin {:.6g}), without boundary-boundary pairs\n", prune_skin, skin)
+      : fmt::format("Pair sph/tvf: the pair passes visit LAMMPS' list as built ({})\n",
+                    prune_request == 0.0 ? "prune no" : "prune auto: the neighbor skin is below 0.2 cutoff");
+  if (comm->me == 0 && prunemsg != prune_logged) utils::logmesg(lmp, prunemsg);
+  prune_logged = prunemsg;
+}
+
+/* ----------------------------------------------------------------------
+   the pruned list (see pairs() in the header)
+------------------------------------------------------------------------- */
+
+// group bits of the atoms that take part in body-wall contact pairs
+int PairSPHTVF::contact_bits() const
+{
+  int bits = 0;
+  for (auto c : contact_states)
+    if (c->body && c->walls) bits |= c->body | c->walls;
+  return bits;
+}
+
+const PairSPHTVF::PairList &PairSPHTVF::pairs()
+{
+  if (prune_skin <= 0.0) {
+    plist.inum = list->inum;
+    plist.ilist = list->ilist;
+    plist.numneigh = list->numneigh;
+    plist.firstneigh = list->firstneigh;
+    return plist;
+  }
+  const int nall = atom->nlocal + atom->nghost;
+  int redo = prune_stale || nall != pl_nall || contact_bits() != prune_bits;
+  // positions do not change between the passes of one step: check once
+  if (!redo && update->ntimestep != prune_checked) {
+    prune_checked = update->ntimestep;
+    double **x = atom->x;
+    const double lim = 0.25 * prune_skin * prune_skin;
+    for (int i = 0; i < nall && !redo; i++) {
+      const double *x0 = pl_x + 3 * (bigint) i;
+      const double dx = x[i][0] - x0[0], dy = x[i][1] - x0[1], dz = x[i][2] - x0[2];
+      if (dx * dx + dy * dy + dz * dz > lim) redo = 1;
+    }
+  }
+  if (redo) prune();
+  return plist;
+}
+
+void PairSPHTVF::prune()
+{
+  const int inum = list->inum;
+  const int *ilist = list->ilist, *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  bigint total = 0;
+  for (int ii = 0; ii < inum; ii++) total += numneigh[ilist[ii]];
+  if (total > pl_pmax) {
+    pl_pmax = total + total / 8;
+    memory->destroy(pl_pairs);
+    // the vectorised pruning stores whole vectors: up to PAD past the end
+    memory->create(pl_pairs, pl_pmax + SPHSimd::PAD, "sph/tvf:pl_pairs");
+  }
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (atom->nmax > pl_nmax) {
+    pl_nmax = atom->nmax;
+    memory->destroy(pl_num);
+    memory->destroy(pl_bnear);
+    memory->destroy(pl_x);
+    memory->create(pl_num, pl_nmax, "sph/tvf:pl_num");
+    memory->create(pl_bnear, pl_nmax, "sph/tvf:pl_bnear");
+    pl_first.assign(pl_nmax, nullptr);
+    memory->create(pl_x, 3 * (bigint) pl_nmax, "sph/tvf:pl_x");
+  }
+  // LAMMPS allocates x as one block: index it directly
+  const double *xb = atom->x[0];
+  const int *mask = atom->mask;
+  const int fbit = fix_tvf->groupbit, cbits = contact_bits();
+  const double rc = cut_global + prune_skin, rcsq = rc * rc;
+  if (simd_variant != SPHSimd::SCALAR) {
+    SPHSimd::Args a;
+    a.inum = inum;
+    a.ilist = ilist;
+    a.numneigh = numneigh;
+    a.firstneigh = firstneigh;
+    a.dim = domain->dimension;
+    a.cutsq = rcsq;
+    a.x = xb;
+    a.mask = mask;
+    a.fbit = fbit;
+    a.cbits = cbits;
+    a.bbits = bf_bits;
+    a.pl_bnear = pl_bnear;
+    a.pl_out = pl_pairs;
+    a.pl_num = pl_num;
+    a.pl_first = pl_first.data();
+    SPHSimd::prune(simd_variant, a);
+  } else {
+    int *out = pl_pairs;
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      const double *xi = xb + 3 * (bigint) i;
+      const int mi = mask[i], fluid_i = (mi & fbit) != 0, contact_i = (mi & cbits) != 0;
+      const int *jlist = firstneigh[i];
+      const int jnum = numneigh[i];
+      int n = 0, bits = 0;
+      for (int jj = 0; jj < jnum; jj++) {
+        const int jraw = jlist[jj], j = jraw & NEIGHMASK;
+        const double *xj = xb + 3 * (bigint) j;
+        const double dx = xi[0] - xj[0], dy = xi[1] - xj[1], dz = xi[2] - xj[2];
+        const int mj = mask[j];
+        bits |= mj;
+        // boundary-boundary pairs: only the contact pass reads them
+        const int keep = (dx * dx + dy * dy + dz * dz < rcsq) &
+            (fluid_i | ((mj & fbit) != 0) | (contact_i & ((mj & cbits) != 0)));
+        out[n] = jraw;    // branch-free: about a third of the pairs go
+        n += keep;
+      }
+      pl_first[i] = out;
+      pl_num[i] = n;
+      pl_bnear[i] = (bits & bf_bits) != 0;
+      out += n;
+    }
+  }
+  // the boundary-fluid pairs among those kept, in list order (the branches
+  // are rare: predictable)
+  bf_pairs.clear();
+  const int bbits = bf_bits, newton = force->newton_pair;
+  if (bbits)
+    for (int ii = 0; ii < inum; ii++) {
+      const int i = ilist[ii];
+      const int b_i = mask[i] & bbits, fluid_i = mask[i] & fbit;
+      if (!b_i && !(fluid_i && pl_bnear[i])) continue;
+      const int *jl = pl_first[i];
+      for (int k = 0; k < pl_num[i]; k++) {
+        const int j = jl[k] & NEIGHMASK, mj = mask[j];
+        if (b_i && (mj & fbit)) bf_pairs.push_back(i), bf_pairs.push_back(j);
+        if (fluid_i && (mj & bbits) && (newton || j < nlocal)) bf_pairs.push_back(j), bf_pairs.push_back(i);
+      }
+    }
+  double *x0 = pl_x;
+  for (bigint m = 0; m < 3 * (bigint) nall; m++) x0[m] = xb[m];
+  plist.inum = inum;
+  plist.ilist = list->ilist;
+  plist.numneigh = pl_num;
+  plist.firstneigh = pl_first.data();
+  pl_nall = nall;
+  prune_bits = cbits;
+  prune_stale = 0;
+  bf_stale = 0;
+  prune_checked = update->ntimestep;
+  prune_count++;
+}
+
+const std::vector<int> &PairSPHTVF::boundary_pairs(int bbits)
+{
+  const PairList &pl = pairs();
+  if (!bf_stale && bbits == bf_bits) return bf_pairs;
+  bf_bits = bbits;
+  if (prune_skin > 0.0) {
+    prune();    // collects them (once per run: the groups are known from now on)
+    return bf_pairs;
+  }
+  bf_pairs.clear();
+  const int *mask = atom->mask;
+  const int fbit = fix_tvf->groupbit, nlocal = atom->nlocal, newton = force->newton_pair;
+  for (int ii = 0; ii < pl.inum; ii++) {
+    const int i = pl.ilist[ii];
+    const int bi = mask[i] & bbits, fi = mask[i] & fbit;
+    if (!bi && !fi) continue;
+    const int *jlist = pl.firstneigh[i];
+    const int jnum = pl.numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (bi && (mask[j] & fbit)) bf_pairs.push_back(i), bf_pairs.push_back(j);
+      if (fi && (mask[j] & bbits) && (newton || j < nlocal)) bf_pairs.push_back(j), bf_pairs.push_back(i);
+    }
+  }
+  bf_stale = 0;
+  return bf_pairs;
 }
 
 double PairSPHTVF::init_one(int i, int j)
@@ -295,10 +510,11 @@ void PairSPHTVF::compute(int eflag, int vflag)
     }
   }
   const int dim = domain->dimension;
+  pairs();    // prune first, so that the cache check below sees this step's list
   // staged: the continuity pass of this step (same positions, same list)
   // left dW/dr / r of every pair: use it (bit-identical to recomputing it)
   gcache_use = staged && gcache_valid && gcache_step == update->ntimestep &&
-      gcache_build == neighbor->ncalls;
+      gcache_build == neighbor->ncalls && gcache_prune == prune_count;
   gcache_valid = 0;
 
   if (dim == 2) gather<2>(nall);
@@ -414,10 +630,11 @@ void PairSPHTVF::check_simd(int v, const char *val, const char *via)
 
 void PairSPHTVF::simd_args(SPHSimd::Args &a)
 {
-  a.inum = list->inum;
-  a.ilist = list->ilist;
-  a.numneigh = list->numneigh;
-  a.firstneigh = list->firstneigh;
+  const PairList &pl = pairs();
+  a.inum = pl.inum;
+  a.ilist = pl.ilist;
+  a.numneigh = pl.numneigh;
+  a.firstneigh = pl.firstneigh;
   a.nlocal = atom->nlocal;
   a.dummy = atom->nlocal + atom->nghost;
   a.kernel = kernel.type;
@@ -487,9 +704,10 @@ template <class K, int NEWTON, int DIM, int CONT> void PairSPHTVF::eval(int nloc
   const double pbg = pb;
   const double ddiff = 2.0 * delta * kernel.h * eos.c;
 
-  const int inum = list->inum;
-  int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  const PairList &pl = pairs();
+  const int inum = pl.inum;
+  int *ilist = pl.ilist, *numneigh = pl.numneigh;
+  int **firstneigh = pl.firstneigh;
   const double *gc = (!CONT && gcache_use) ? gcache : nullptr;
   bigint pair_at = 0;
 
@@ -604,9 +822,10 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
   const int either = bodies | walls;
   const double cutsq_g = cut_global * cut_global;
   const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
-  const int inum = list->inum;
-  int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  const PairList &pl = pairs();
+  const int inum = pl.inum;
+  int *ilist = pl.ilist, *numneigh = pl.numneigh;
+  int **firstneigh = pl.firstneigh;
 
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -689,6 +908,7 @@ void PairSPHTVF::density_summation()
     gcache_valid = 1;
     gcache_step = update->ntimestep;
     gcache_build = neighbor->ncalls;
+    gcache_prune = prune_count;
     return;
   }
   switch (kernel.type) {
@@ -726,9 +946,10 @@ template <class K> void PairSPHTVF::eval_density()
   K::eval(0.0, w0, dw);
   for (int i = 0; i < nall; i++) rhosum[i] = (i < nlocal) ? mass[type[i]] * w0 : 0.0;
 
-  const int inum = list->inum;
-  int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  const PairList &pl = pairs();
+  const int inum = pl.inum;
+  int *ilist = pl.ilist, *numneigh = pl.numneigh;
+  int **firstneigh = pl.firstneigh;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2], mi = mass[type[i]];
@@ -796,6 +1017,7 @@ void PairSPHTVF::continuity()
   gcache_valid = 1;
   gcache_step = update->ntimestep;
   gcache_build = neighbor->ncalls;
+  gcache_prune = prune_count;
 }
 
 // a compact record per atom (x, v, rho, signed volume: > 0 fluid) in the
@@ -820,8 +1042,9 @@ template <int DIM> void PairSPHTVF::gather_continuity(int nall)
   }
   pad_record<DIM, C>(nall);
 
-  const int inum = list->inum;
-  int *ilist = list->ilist, *numneigh = list->numneigh;
+  const PairList &pl = pairs();
+  const int inum = pl.inum;
+  int *ilist = pl.ilist, *numneigh = pl.numneigh;
   bigint npairs = 0;
   for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
   if (npairs > gcache_max) {
@@ -854,9 +1077,10 @@ template <class K, int NEWTON, int DIM> void PairSPHTVF::eval_continuity()
   const double cutsq_g = cut_global * cut_global;
   const double hinv = 1.0 / kernel.h, dnorm = kernel.dnorm;
   const double ddiff = 2.0 * delta * kernel.h * eos.c;
-  const int inum = list->inum;
-  int *ilist = list->ilist, *numneigh = list->numneigh;
-  int **firstneigh = list->firstneigh;
+  const PairList &pl = pairs();
+  const int inum = pl.inum;
+  int *ilist = pl.ilist, *numneigh = pl.numneigh;
+  int **firstneigh = pl.firstneigh;
   double *gc = gcache;
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -993,6 +1217,8 @@ void *PairSPHTVF::extract(const char *name, int &dim)
   dim = 0;
   if (strcmp(name, "cut_global") == 0) return (void *) &cut_global;
   if (strcmp(name, "pb") == 0) return (void *) &pb;
+  if (strcmp(name, "prune_skin") == 0) return (void *) &prune_skin;
+  if (strcmp(name, "prunes") == 0) return (void *) &prune_count;
   dim = 2;
   if (strcmp(name, "eta") == 0) return (void *) eta;
   return nullptr;
@@ -1000,5 +1226,7 @@ void *PairSPHTVF::extract(const char *name, int &dim)
 
 double PairSPHTVF::memory_usage()
 {
-  return (double) nmax * (Layout<3>::SIZE + Layout<3>::ASIZE + 5) * sizeof(double);
+  return (double) nmax * (Layout<3>::SIZE + Layout<3>::ASIZE + 5) * sizeof(double) +
+      (double) pl_nmax * (2 * sizeof(int) + sizeof(int *) + 3 * sizeof(double)) + (double) pl_pmax * sizeof(int) +
+      (double) bf_pairs.capacity() * sizeof(int);
 }

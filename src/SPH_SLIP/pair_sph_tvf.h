@@ -22,6 +22,7 @@ PairStyle(sph/tvf,PairSPHTVF);
 #include "sph_kernel.h"
 #include "sph_simd.h"
 
+#include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -107,6 +108,28 @@ class PairSPHTVF : public Pair {
   // simd/sum: as asked (-1: not given), and as run (1: ordered, 0: lanes)
   int simd_sum_request, simd_ordered;
 
+  // the pairs every pass of this style and fix sph/tvf visit: LAMMPS' half
+  // list pruned to cutoff + prune skin, without the boundary-boundary pairs
+  // that no pass reads (body-wall contact pairs stay). LAMMPS' list may then
+  // have a larger skin and be rebuilt less often; the pruned list is redone
+  // after each rebuild and whenever an atom has moved more than half the
+  // prune skin since the last pruning (each rank on its own: it covers the
+  // pairs of its own list only). Same layout as NeighList.
+  struct PairList {
+    int inum = 0;
+    int *ilist = nullptr, *numneigh = nullptr;
+    int **firstneigh = nullptr;
+  };
+  const PairList &pairs();
+  // fix sph/tvf: after LAMMPS built the list (post_neighbor) or at init
+  void list_rebuilt() { prune_stale = bf_stale = 1; }
+  // the pairs (b, f) of pairs() with b in the groups bbits and f fluid, in
+  // list order, flattened; with newton off only those with b owned (fix
+  // sph/tvf's boundary sums). Collected while pruning.
+  const std::vector<int> &boundary_pairs(int bbits);
+  bigint prune_count;                         // prunings so far (extract "prunes")
+  double prune_skin;                          // as run (0: LAMMPS' list as built)
+
  protected:
   int kernel_type;
   double **eta;        // dynamic viscosity per type pair (mixed: harmonic mean)
@@ -126,16 +149,30 @@ class PairSPHTVF : public Pair {
   double *gcache;
   bigint gcache_max;
   int gcache_valid, gcache_use;
-  bigint gcache_step, gcache_build;    // the step and neighbour build it belongs to
+  bigint gcache_step, gcache_build, gcache_prune;    // the step, neighbour build and pruning it belongs to
   // the vectorised kernels' packed list of the pairs with g != 0 (SPHSimd::Args)
   int *simd_cj, *simd_cnum;
   double *simd_cg;
   bigint simd_cmax;
   int simd_cnum_max;
 
+  // prune keyword: -1 auto (0.1 cutoff, at most the neighbor skin), 0 no
+  double prune_request;
+  int prune_stale, prune_bits, pl_nmax, pl_nall;
+  bigint prune_checked, pl_pmax;
+  PairList plist;
+  int *pl_num, *pl_pairs, *pl_bnear;
+  std::vector<int *> pl_first;
+  double *pl_x;    // positions at the last pruning (local + ghost)
+  int contact_bits() const;
+  void prune();
+  std::vector<int> bf_pairs;
+  int bf_bits, bf_stale;
+
   void allocate();
   void grow(int);
   int simd_logged;
+  std::string prune_logged;
   template <int DIM> void gather(int);
   template <int DIM> void gather_continuity(int);
   template <int DIM, class R> void pad_record(int);

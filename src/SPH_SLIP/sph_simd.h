@@ -111,6 +111,16 @@ namespace SPHSimd {
     const double *mass;    // per type (density summation)
     double mass_all;       // >= 0: the mass of every type, else -1
     double cutsq, hinv, dnorm, pb, ddiff;
+    // prune (PairSPHTVF::prune): LAMMPS' list in inum..firstneigh, the
+    // pairs kept (within cutsq; fluid i or j, or both of the contact bits
+    // cbits) written from pl_out on, each atom's start and count, and
+    // whether it has a neighbour of the boundary bits
+    const double *x;    // atom->x[0] (3 doubles per atom)
+    const int *mask;
+    int fbit, cbits, bbits;
+    int *pl_out, *pl_num;
+    int *pl_bnear;    // per atom: a listed j has a bit of bbits (before the distance test)
+    int **pl_first;
   };
 
   // the staged continuity pass and the force loop (CONT = 0) in variant v
@@ -120,6 +130,7 @@ namespace SPHSimd {
   void continuity(int v, const Args &a);
   void force(int v, const Args &a);
   void density(int v, const Args &a);
+  void prune(int v, const Args &a);
 
 #if SPH_SIMD_X86
   // The thin vector wrappers: the width W, the double vector D, the mask M

@@ -443,6 +443,66 @@ template <class K, int ORD> static SPH_SIMD_FN void continuity_k(const SPHSimd::
   else a.newton ? continuity_loop<K, 1, 3, ORD>(a) : continuity_loop<K, 0, 3, ORD>(a);
 }
 
+/* ----------------------------------------------------------------------
+   pruning of LAMMPS' list (PairSPHTVF::prune): the same entries in the same
+   order (a distance test and a role test per pair; no arithmetic result
+   depends on the variant)
+------------------------------------------------------------------------- */
+
+template <int DIM> static SPH_SIMD_FN void prune_loop(const SPHSimd::Args &a)
+{
+  const double *xb = a.x;
+  const int *mask = a.mask;
+  const int fbit = a.fbit, cbits = a.cbits;
+  int *out = a.pl_out;
+  double scratch[W];
+  for (int ii = 0; ii < a.inum; ii++) {
+    const int i = a.ilist[ii];
+    const double *xi = xb + 3 * (long) i;
+    const int mi = mask[i];
+    // j's role bits that keep the pair: any if i is fluid, else j fluid,
+    // or j a contact atom if i is one
+    const int want = (mi & fbit) ? ~0 : fbit | ((mi & cbits) ? cbits : 0);
+    const int *jlist = a.firstneigh[i];
+    const int jnum = a.numneigh[i];
+    int n = 0, bits = 0;
+    for (int jj = 0; jj < jnum; jj += W) {
+      const int rem = jnum - jj < W ? jnum - jj : W;
+      int jr[W];
+      const double *pj[W];
+      D role;
+      for (int l = 0; l < W; l++) {
+        jr[l] = l < rem ? jlist[jj + l] : 0;
+        const int j = jr[l] & NEIGHMASK;
+        const int mj = l < rem ? mask[j] : 0;
+        pj[l] = l < rem ? xb + 3 * (long) j : xi;
+        role[l] = (mj & want) ? 1.0 : 0.0;
+        bits |= mj;
+      }
+      D f[2];
+      V::load2(pj, 0, f);
+      const D dx = xi[0] - f[0], dy = xi[1] - f[1];
+      D rsq = dx * dx + dy * dy;
+      if (DIM == 3) {
+        const D dz = xi[2] - load(pj, 2);
+        rsq += dz * dz;
+      }
+      const D keep = (rsq < a.cutsq) ? role : D{};
+      n += V::pack(scratch, out + n, keep, jr, rem);
+    }
+    a.pl_first[i] = out;
+    a.pl_num[i] = n;
+    a.pl_bnear[i] = (bits & a.bbits) != 0;
+    out += n;
+  }
+}
+
+SPH_SIMD_FN void prune(const SPHSimd::Args &a)
+{
+  if (a.dim == 2) prune_loop<2>(a);
+  else prune_loop<3>(a);
+}
+
 template <class K, int ORD> static SPH_SIMD_FN void force_k(const SPHSimd::Args &a)
 {
 #define SPH_SIMD_FORCE(N, D_)                                              \

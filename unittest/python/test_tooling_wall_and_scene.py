@@ -61,6 +61,10 @@ def test_pair_settings_from_the_log():
     bare = runner.pair_settings("pair_style sph/tvf 0.3 c 10\n")
     assert bare["kernel"] == "quintic" and bare["chi"] == 0.0 and bare["h"] == pytest.approx(0.1)
     assert runner.pair_settings("pair_style lj/cut 2.5\n") is None
+    # word values stay words, numbers of the same keyword are numbers
+    words = runner.pair_settings("pair_style sph/tvf 0.3 c 10 simd avx2 simd/sum ordered prune auto\n")
+    assert (words["simd"], words["simd/sum"], words["prune"]) == ("avx2", "ordered", "auto")
+    assert runner.pair_settings("pair_style sph/tvf 0.3 c 10 prune 0.02\n")["prune"] == 0.02
 
 
 @pytest.mark.parametrize("name", ["quintic", "wendland/c2", "wendland/c4"])

@@ -1,0 +1,109 @@
+"""The pruned pair list of pair sph/tvf (keyword prune, issue 14; doc/speed.rst,
+"The pruned list").
+
+With a neighbor skin of a spacing the pair style visits LAMMPS' list pruned
+to cutoff + 0.3 dx, without boundary-boundary pairs, and prunes again after
+each LAMMPS build and whenever an atom has moved more than half the prune
+skin. The pairs it drops are beyond the cutoff at every step until the next
+pruning (the Verlet argument on the prune skin), or pairs no pass reads, so
+they add exact zeros: with simd/sum ordered (sums in list order) the output
+must be identical, bit for bit, to the same run on LAMMPS' list as built
+(prune no, the same neighbor skin, so the same LAMMPS builds and atom
+order). The runs must prune more often than LAMMPS builds, or the
+displacement trigger is not tested.
+"""
+import re
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES, expect_error, run_lmp
+from test_simd import BEST, CHANNEL, CHANNEL_DECK, ELLIPSE_COMMON, FLAGSHIP, _env
+
+PRUNINGS = re.compile(r"Pair sph/tvf: (\d+) prunings of the neighbour list in this run")
+BUILDS = re.compile(r"Neighbor list builds = (\d+)")
+
+# the slip channel of test_simd (1000 steps from rest under the body force),
+# and beta 1.1 pressed onto the lower wall (force 40, wall interaction on:
+# body-wall contact pairs are boundary-boundary pairs that must stay)
+SCENES = {
+    "channel": (CHANNEL_DECK, {"common": CHANNEL}, "state.dump"),
+    "pressed-ellipse": (FLAGSHIP, {"common": ELLIPSE_COMMON, "res": 3, "Re": 1, "beta": 1.1, "Lup": 100,
+                                   "Y0": 0.0, "theta0": 30, "body_opts": "force 0 -40", "csound": 10,
+                                   "tend": 0.6, "traj": "traj.dat"}, "traj.dat"),
+}
+VARIANTS = ["scalar"] + ([BEST] if BEST != "scalar" else [])
+# the flagship at b/dx 5, Re 10 (2 ranks)
+FLAGSHIP_SCENE = (FLAGSHIP, {"common": ELLIPSE_COMMON, "res": 5, "Re": 10, "beta": 1.4, "tend": 0.3,
+                             "traj": "traj.dat"}, "traj.dat")
+
+
+def _run(tmp_path, scene, variant, prune, np=1, **extra):
+    deck, variables, out_file = SCENES[scene] if scene in SCENES else FLAGSHIP_SCENE
+    wd = tmp_path / f"{scene}-{variant}-{prune}-np{np}"
+    wd.mkdir(parents=True)
+    with _env(SPH_SLIP_SIMD=variant, SPH_SLIP_SIMD_SUM="ordered"):
+        out = run_lmp(deck, wd, dict(variables, skinfac=1.0, prune=prune, **extra), np=np)
+    return out, (wd / out_file).read_bytes()
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_pruned_list_gives_the_same_run_bit_for_bit(tmp_path, scene, variant):
+    out_no, ref = _run(tmp_path, scene, variant, "no")
+    out, got = _run(tmp_path, scene, variant, "auto")
+    assert "visit LAMMPS' list as built (prune no)" in out_no
+    assert "pruned to cutoff + " in out and "without boundary-boundary pairs" in out
+    prunings = int(PRUNINGS.findall(out)[-1])
+    builds = int(BUILDS.findall(out)[-1])
+    assert builds == int(BUILDS.findall(out_no)[-1])       # the same LAMMPS builds
+    print(f"\n{scene} {variant}: {prunings} prunings, {builds} LAMMPS builds")
+    assert prunings > 2 * builds, (prunings, builds)      # the displacement trigger fired
+    if scene == "pressed-ellipse":                        # the contact pass ran
+        traj = np.loadtxt(tmp_path / f"{scene}-{variant}-auto-np1" / "traj.dat")
+        assert (traj[:, 10] > 0).any()
+    assert got == ref, f"{scene} {variant}: the pruned list changed the output"
+
+
+def test_pruned_list_on_two_ranks(tmp_path):
+    """Each rank prunes its own list on its own schedule: the flagship at
+    b/dx 5, Re 10 on 2 ranks (the body and its band cross the ranks'
+    boundary) as on LAMMPS' list."""
+    _, ref = _run(tmp_path, "flagship", BEST, "no", np=2)
+    out, got = _run(tmp_path, "flagship", BEST, "auto", np=2)
+    assert int(PRUNINGS.findall(out)[-1]) > 2 * int(BUILDS.findall(out)[-1])
+    assert got == ref
+
+
+def test_prune_auto_only_with_a_skin_that_pays(tmp_path):
+    """auto prunes to 0.1 cutoff only when the neighbor skin is at least
+    0.2 cutoff; an explicit prune skin is taken as given."""
+    base = {"common": CHANNEL, "nsteps": 20}
+    out = run_lmp(CHANNEL_DECK, tmp_path / "small", dict(base, skinfac=0.3))
+    assert "as built (prune auto: the neighbor skin is below 0.2 cutoff)" in out
+    out = run_lmp(CHANNEL_DECK, tmp_path / "large", dict(base, skinfac=1.0))
+    m = re.search(r"pruned to cutoff \+ (\S+) \(neighbor skin (\S+)\)", out)
+    dx = 2.0 / 20      # in.simd_channel: N = 20 across 2 d, d = 1
+    assert m and float(m.group(1)) == pytest.approx(0.3 * dx) and float(m.group(2)) == pytest.approx(dx)
+    out = run_lmp(CHANNEL_DECK, tmp_path / "given", dict(base, skinfac=0.3, prune=0.02))
+    assert "pruned to cutoff + 0.02 (neighbor skin 0.03)" in out
+
+
+SETUP = ["units lj", "dimension 2", "atom_style sph", "region box block 0 1 0 1 -0.1 0.1",
+         "create_box 1 box"]
+
+
+@pytest.mark.parametrize("bad,expect", [
+    ("pair_style sph/tvf 0.1 c 10 prune -0.01", "prune skin -0.01 must be > 0 (or auto, no)"),
+    ("pair_style sph/tvf 0.1 c 10 prune 0", "prune skin 0 must be > 0 (or auto, no)"),
+    ("pair_style sph/tvf 0.1 c 10 prune yes", "prune yes must be auto, no or a distance > 0"),
+    ("pair_style sph/tvf 0.1 c 10 prune", "keyword prune needs a value"),
+])
+def test_bad_prune_keyword_stops(lammps_module, bad, expect):
+    expect_error(lammps_module, SETUP, bad, expect)
+
+
+def test_prune_skin_beyond_the_neighbor_skin_stops(tmp_path):
+    with pytest.raises(RuntimeError) as err:
+        run_lmp(CHANNEL_DECK, tmp_path, {"common": CHANNEL, "nsteps": 10, "skinfac": 0.3, "prune": 0.05})
+    assert "Pair style sph/tvf: prune skin 0.05 exceeds the neighbor skin 0.03" in str(err.value)
