@@ -232,6 +232,7 @@ void FixSPHTVF::init()
 {
   pair = dynamic_cast<PairSPHTVF *>(force->pair_match("^sph/tvf", 0));
   if (!pair) error->all(FLERR, "Fix sph/tvf requires pair_style sph/tvf");
+  prunes_at_setup = pair->prune_count;    // a minimisation has no setup() (post_run's count)
   // the fix integrates with the pair's forces, density rates and background
   // force of this step: a skipped pair computation would reuse stale ones
   if (!pair->compute_flag)

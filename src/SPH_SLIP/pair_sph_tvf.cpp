@@ -39,7 +39,7 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   prune_skin = 0.0;
   prune_request = -1.0;
   prune_stale = 1;
-  prune_bits = 0;
+  prune_cbody = prune_cwall = 0;
   prune_checked = -1;
   pl_nmax = pl_nall = 0;
   pl_pmax = 0;
@@ -286,7 +286,7 @@ void PairSPHTVF::init_style()
   prune_stale = 1;
   const std::string prunemsg = prune_skin > 0.0
       ? fmt::format("Pair sph/tvf: the pair passes visit LAMMPS' list pruned to cutoff + {:.6g} "
-                    "(neighbor skin {:.6g}), without boundary-boundary pairs\n", prune_skin, skin)
+                    "(neighbor skin {:.6g}), without the boundary-boundary pairs no pass reads\n", prune_skin, skin)
       : fmt::format("Pair sph/tvf: the pair passes visit LAMMPS' list as built ({})\n",
                     prune_request == 0.0 ? "prune no" : "prune auto: the neighbor skin is below 0.2 cutoff");
   if (comm->me == 0 && prunemsg != prune_logged) utils::logmesg(lmp, prunemsg);
@@ -297,13 +297,22 @@ void PairSPHTVF::init_style()
    the pruned list (see pairs() in the header)
 ------------------------------------------------------------------------- */
 
-// group bits of the atoms that take part in body-wall contact pairs
-int PairSPHTVF::contact_bits() const
+// the group bits of the bodies and of the walls whose pairs the contact
+// pass may evaluate (every body with contact, near a wall this step or not)
+void PairSPHTVF::contact_groups(int &bodies, int &walls) const
 {
-  int bits = 0;
+  bodies = walls = 0;
   for (auto c : contact_states)
-    if (c->body && c->walls) bits |= c->body | c->walls;
-  return bits;
+    if (c->body && c->walls) bodies |= c->body, walls |= c->walls;
+}
+
+// j's role bits that keep a listed pair (i, j) with i of mask mi: any j for
+// a fluid i; else a fluid j, or the contact partners of eval_contact()
+// (a body atom: the walls; a wall atom: the bodies)
+static inline int pair_partners(int mi, int fbit, int bodies, int walls)
+{
+  if (mi & fbit) return ~0;
+  return fbit | ((mi & bodies) ? walls : (mi & walls) ? bodies : 0);
 }
 
 const PairSPHTVF::PairList &PairSPHTVF::pairs()
@@ -316,9 +325,12 @@ const PairSPHTVF::PairList &PairSPHTVF::pairs()
     return plist;
   }
   const int nall = atom->nlocal + atom->nghost;
-  int redo = prune_stale || nall != pl_nall || contact_bits() != prune_bits;
-  // positions do not change between the passes of one step: check once
-  if (!redo && update->ntimestep != prune_checked) {
+  int cb, cw;
+  contact_groups(cb, cw);
+  int redo = prune_stale || nall != pl_nall || cb != prune_cbody || cw != prune_cwall;
+  // positions do not change between the passes of one step: check once per
+  // step in a run; a minimiser moves the atoms within a step: every call
+  if (!redo && (update->ntimestep != prune_checked || update->whichflag != 1)) {
     prune_checked = update->ntimestep;
     double **x = atom->x;
     const double lim = 0.25 * prune_skin * prune_skin;
@@ -359,7 +371,9 @@ void PairSPHTVF::prune()
   // LAMMPS allocates x as one block: index it directly
   const double *xb = atom->x[0];
   const int *mask = atom->mask;
-  const int fbit = fix_tvf->groupbit, cbits = contact_bits();
+  const int fbit = fix_tvf->groupbit;
+  int cbody, cwall;
+  contact_groups(cbody, cwall);
   const double rc = cut_global + prune_skin, rcsq = rc * rc;
   if (simd_variant != SPHSimd::SCALAR) {
     SPHSimd::Args a;
@@ -372,7 +386,8 @@ void PairSPHTVF::prune()
     a.x = xb;
     a.mask = mask;
     a.fbit = fbit;
-    a.cbits = cbits;
+    a.cbody = cbody;
+    a.cwall = cwall;
     a.bbits = bf_bits;
     a.pl_bnear = pl_bnear;
     a.pl_out = pl_pairs;
@@ -384,7 +399,7 @@ void PairSPHTVF::prune()
     for (int ii = 0; ii < inum; ii++) {
       const int i = ilist[ii];
       const double *xi = xb + 3 * (bigint) i;
-      const int mi = mask[i], fluid_i = (mi & fbit) != 0, contact_i = (mi & cbits) != 0;
+      const int want = pair_partners(mask[i], fbit, cbody, cwall);
       const int *jlist = firstneigh[i];
       const int jnum = numneigh[i];
       int n = 0, bits = 0;
@@ -395,8 +410,7 @@ void PairSPHTVF::prune()
         const int mj = mask[j];
         bits |= mj;
         // boundary-boundary pairs: only the contact pass reads them
-        const int keep = (dx * dx + dy * dy + dz * dz < rcsq) &
-            (fluid_i | ((mj & fbit) != 0) | (contact_i & ((mj & cbits) != 0)));
+        const int keep = (dx * dx + dy * dy + dz * dz < rcsq) & ((mj & want) != 0);
         out[n] = jraw;    // branch-free: about a third of the pairs go
         n += keep;
       }
@@ -429,7 +443,8 @@ void PairSPHTVF::prune()
   plist.numneigh = pl_num;
   plist.firstneigh = pl_first.data();
   pl_nall = nall;
-  prune_bits = cbits;
+  prune_cbody = cbody;
+  prune_cwall = cwall;
   prune_stale = 0;
   bf_stale = 0;
   prune_checked = update->ntimestep;

@@ -156,15 +156,15 @@ class PairSPHTVF : public Pair {
   bigint simd_cmax;
   int simd_cnum_max;
 
-  // prune keyword: -1 auto (0.1 cutoff, at most the neighbor skin), 0 no
+  // prune keyword: -1 auto (0.1 cutoff if the neighbor skin is >= 0.2 cutoff, else none), 0 no
   double prune_request;
-  int prune_stale, prune_bits, pl_nmax, pl_nall;
+  int prune_stale, prune_cbody, prune_cwall, pl_nmax, pl_nall;
   bigint prune_checked, pl_pmax;
   PairList plist;
   int *pl_num, *pl_pairs, *pl_bnear;
   std::vector<int *> pl_first;
   double *pl_x;    // positions at the last pruning (local + ghost)
-  int contact_bits() const;
+  void contact_groups(int &bodies, int &walls) const;
   void prune();
   std::vector<int> bf_pairs;
   int bf_bits, bf_stale;

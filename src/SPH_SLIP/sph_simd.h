@@ -112,12 +112,13 @@ namespace SPHSimd {
     double mass_all;       // >= 0: the mass of every type, else -1
     double cutsq, hinv, dnorm, pb, ddiff;
     // prune (PairSPHTVF::prune): LAMMPS' list in inum..firstneigh, the
-    // pairs kept (within cutsq; fluid i or j, or both of the contact bits
-    // cbits) written from pl_out on, each atom's start and count, and
+    // pairs kept (within cutsq; fluid i or j, or a body atom and a wall atom
+    // of the contact groups cbody, cwall) written from pl_out on, each
+    // atom's start and count, and
     // whether it has a neighbour of the boundary bits
     const double *x;    // atom->x[0] (3 doubles per atom)
     const int *mask;
-    int fbit, cbits, bbits;
+    int fbit, cbody, cwall, bbits;
     int *pl_out, *pl_num;
     int *pl_bnear;    // per atom: a listed j has a bit of bbits (before the distance test)
     int **pl_first;

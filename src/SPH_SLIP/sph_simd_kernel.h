@@ -453,16 +453,16 @@ template <int DIM> static SPH_SIMD_FN void prune_loop(const SPHSimd::Args &a)
 {
   const double *xb = a.x;
   const int *mask = a.mask;
-  const int fbit = a.fbit, cbits = a.cbits;
+  const int fbit = a.fbit, cbody = a.cbody, cwall = a.cwall;
   int *out = a.pl_out;
   double scratch[W];
   for (int ii = 0; ii < a.inum; ii++) {
     const int i = a.ilist[ii];
     const double *xi = xb + 3 * (long) i;
     const int mi = mask[i];
-    // j's role bits that keep the pair: any if i is fluid, else j fluid,
-    // or j a contact atom if i is one
-    const int want = (mi & fbit) ? ~0 : fbit | ((mi & cbits) ? cbits : 0);
+    // j's role bits that keep the pair (PairSPHTVF's pair_partners): any if
+    // i is fluid, else j fluid, or i's contact partners (body: walls; wall: bodies)
+    const int want = (mi & fbit) ? ~0 : fbit | ((mi & cbody) ? cwall : (mi & cwall) ? cbody : 0);
     const int *jlist = a.firstneigh[i];
     const int jnum = a.numneigh[i];
     int n = 0, bits = 0;

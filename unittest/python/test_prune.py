@@ -10,7 +10,8 @@ they add exact zeros: with simd/sum ordered (sums in list order) the output
 must be identical, bit for bit, to the same run on LAMMPS' list as built
 (prune no, the same neighbor skin, so the same LAMMPS builds and atom
 order). The runs must prune more often than LAMMPS builds, or the
-displacement trigger is not tested.
+displacement trigger is not tested. Every kernel variant the CPU runs, newton
+on and off, density staged and kicked, body-wall contact, 1 and 2 ranks.
 """
 import re
 
@@ -18,7 +19,7 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES, expect_error, run_lmp
-from test_simd import BEST, CHANNEL, CHANNEL_DECK, ELLIPSE_COMMON, FLAGSHIP, _env
+from test_simd import BEST, CHANNEL, CHANNEL_DECK, ELLIPSE_COMMON, FLAGSHIP, _env, runs_here
 
 PRUNINGS = re.compile(r"Pair sph/tvf: (\d+) prunings of the neighbour list in this run")
 BUILDS = re.compile(r"Neighbor list builds = (\d+)")
@@ -28,11 +29,15 @@ BUILDS = re.compile(r"Neighbor list builds = (\d+)")
 # body-wall contact pairs are boundary-boundary pairs that must stay)
 SCENES = {
     "channel": (CHANNEL_DECK, {"common": CHANNEL}, "state.dump"),
+    # newton off: the boundary sums take only the pairs with an owned
+    # boundary atom; density kicked: the scalar force loop with continuity
+    "channel-newton-off": (CHANNEL_DECK, {"common": CHANNEL, "newton": "off"}, "state.dump"),
+    "channel-kicked": (CHANNEL_DECK, {"common": CHANNEL, "fluid_opts": "density kicked"}, "state.dump"),
     "pressed-ellipse": (FLAGSHIP, {"common": ELLIPSE_COMMON, "res": 3, "Re": 1, "beta": 1.1, "Lup": 100,
                                    "Y0": 0.0, "theta0": 30, "body_opts": "force 0 -40", "csound": 10,
                                    "tend": 0.6, "traj": "traj.dat"}, "traj.dat"),
 }
-VARIANTS = ["scalar"] + ([BEST] if BEST != "scalar" else [])
+VARIANTS = ["scalar"] + [v for v in ("avx2", "avx512") if runs_here(v)]
 # the flagship at b/dx 5, Re 10 (2 ranks)
 FLAGSHIP_SCENE = (FLAGSHIP, {"common": ELLIPSE_COMMON, "res": 5, "Re": 10, "beta": 1.4, "tend": 0.3,
                              "traj": "traj.dat"}, "traj.dat")
@@ -53,7 +58,7 @@ def test_pruned_list_gives_the_same_run_bit_for_bit(tmp_path, scene, variant):
     out_no, ref = _run(tmp_path, scene, variant, "no")
     out, got = _run(tmp_path, scene, variant, "auto")
     assert "visit LAMMPS' list as built (prune no)" in out_no
-    assert "pruned to cutoff + " in out and "without boundary-boundary pairs" in out
+    assert "pruned to cutoff + " in out and "without the boundary-boundary pairs no pass reads" in out
     prunings = int(PRUNINGS.findall(out)[-1])
     builds = int(BUILDS.findall(out)[-1])
     assert builds == int(BUILDS.findall(out_no)[-1])       # the same LAMMPS builds
@@ -65,12 +70,13 @@ def test_pruned_list_gives_the_same_run_bit_for_bit(tmp_path, scene, variant):
     assert got == ref, f"{scene} {variant}: the pruned list changed the output"
 
 
-def test_pruned_list_on_two_ranks(tmp_path):
+@pytest.mark.parametrize("variant", sorted({"scalar", BEST}))
+def test_pruned_list_on_two_ranks(tmp_path, variant):
     """Each rank prunes its own list on its own schedule: the flagship at
     b/dx 5, Re 10 on 2 ranks (the body and its band cross the ranks'
     boundary) as on LAMMPS' list."""
-    _, ref = _run(tmp_path, "flagship", BEST, "no", np=2)
-    out, got = _run(tmp_path, "flagship", BEST, "auto", np=2)
+    _, ref = _run(tmp_path, "flagship", variant, "no", np=2)
+    out, got = _run(tmp_path, "flagship", variant, "auto", np=2)
     assert int(PRUNINGS.findall(out)[-1]) > 2 * int(BUILDS.findall(out)[-1])
     assert got == ref
 
