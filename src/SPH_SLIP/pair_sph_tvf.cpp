@@ -420,28 +420,13 @@ void PairSPHTVF::prune()
       out += n;
     }
   }
-  // the boundary-fluid pairs among those kept, in list order (the branches
-  // are rare: predictable)
-  bf_pairs.clear();
-  const int bbits = bf_bits, newton = force->newton_pair;
-  if (bbits)
-    for (int ii = 0; ii < inum; ii++) {
-      const int i = ilist[ii];
-      const int b_i = mask[i] & bbits, fluid_i = mask[i] & fbit;
-      if (!b_i && !(fluid_i && pl_bnear[i])) continue;
-      const int *jl = pl_first[i];
-      for (int k = 0; k < pl_num[i]; k++) {
-        const int j = jl[k] & NEIGHMASK, mj = mask[j];
-        if (b_i && (mj & fbit)) bf_pairs.push_back(i), bf_pairs.push_back(j);
-        if (fluid_i && (mj & bbits) && (newton || j < nlocal)) bf_pairs.push_back(j), bf_pairs.push_back(i);
-      }
-    }
-  double *x0 = pl_x;
-  for (bigint m = 0; m < 3 * (bigint) nall; m++) x0[m] = xb[m];
   plist.inum = inum;
   plist.ilist = list->ilist;
   plist.numneigh = pl_num;
   plist.firstneigh = pl_first.data();
+  collect_boundary_pairs(plist, pl_bnear);
+  double *x0 = pl_x;
+  for (bigint m = 0; m < 3 * (bigint) nall; m++) x0[m] = xb[m];
   pl_nall = nall;
   prune_cbody = cbody;
   prune_cwall = cwall;
@@ -456,27 +441,34 @@ const std::vector<int> &PairSPHTVF::boundary_pairs(int bbits)
   const PairList &pl = pairs();
   if (!bf_stale && bbits == bf_bits) return bf_pairs;
   bf_bits = bbits;
-  if (prune_skin > 0.0) {
-    prune();    // collects them (once per run: the groups are known from now on)
-    return bf_pairs;
-  }
+  if (prune_skin > 0.0) prune();    // collects them (once per run: the groups are known from now on)
+  else collect_boundary_pairs(pl, nullptr);
+  return bf_pairs;
+}
+
+// bf_pairs from the pairs of pl, in list order. near (or null: every atom):
+// a fluid atom without a neighbour of the boundary groups is skipped. The
+// branches are rare, so predictable.
+void PairSPHTVF::collect_boundary_pairs(const PairList &pl, const int *near)
+{
   bf_pairs.clear();
+  bf_stale = 0;
+  const int bbits = bf_bits;
+  if (!bbits) return;
   const int *mask = atom->mask;
   const int fbit = fix_tvf->groupbit, nlocal = atom->nlocal, newton = force->newton_pair;
   for (int ii = 0; ii < pl.inum; ii++) {
     const int i = pl.ilist[ii];
-    const int bi = mask[i] & bbits, fi = mask[i] & fbit;
-    if (!bi && !fi) continue;
+    const int b_i = mask[i] & bbits, fluid_i = mask[i] & fbit;
+    if (!b_i && !(fluid_i && (!near || near[i]))) continue;
     const int *jlist = pl.firstneigh[i];
     const int jnum = pl.numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (bi && (mask[j] & fbit)) bf_pairs.push_back(i), bf_pairs.push_back(j);
-      if (fi && (mask[j] & bbits) && (newton || j < nlocal)) bf_pairs.push_back(j), bf_pairs.push_back(i);
+      const int j = jlist[jj] & NEIGHMASK, mj = mask[j];
+      if (b_i && (mj & fbit)) bf_pairs.push_back(i), bf_pairs.push_back(j);
+      if (fluid_i && (mj & bbits) && (newton || j < nlocal)) bf_pairs.push_back(j), bf_pairs.push_back(i);
     }
   }
-  bf_stale = 0;
-  return bf_pairs;
 }
 
 double PairSPHTVF::init_one(int i, int j)

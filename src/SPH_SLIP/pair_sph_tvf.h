@@ -166,6 +166,7 @@ class PairSPHTVF : public Pair {
   double *pl_x;    // positions at the last pruning (local + ghost)
   void contact_groups(int &bodies, int &walls) const;
   void prune();
+  void collect_boundary_pairs(const PairList &, const int *near);
   std::vector<int> bf_pairs;
   int bf_bits, bf_stale;
 
