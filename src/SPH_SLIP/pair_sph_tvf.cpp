@@ -344,13 +344,20 @@ const PairSPHTVF::PairList &PairSPHTVF::pairs()
   return plist;
 }
 
+// the number of entries of a neighbour list (the size of the per-entry buffers)
+static bigint listed_pairs(int inum, const int *ilist, const int *numneigh)
+{
+  bigint n = 0;
+  for (int ii = 0; ii < inum; ii++) n += numneigh[ilist[ii]];
+  return n;
+}
+
 void PairSPHTVF::prune()
 {
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
-  bigint total = 0;
-  for (int ii = 0; ii < inum; ii++) total += numneigh[ilist[ii]];
+  const bigint total = listed_pairs(inum, ilist, numneigh);
   if (total > pl_pmax) {
     pl_pmax = total + total / 8;
     memory->destroy(pl_pairs);
@@ -431,7 +438,6 @@ void PairSPHTVF::prune()
   prune_cbody = cbody;
   prune_cwall = cwall;
   prune_stale = 0;
-  bf_stale = 0;
   prune_checked = update->ntimestep;
   prune_count++;
 }
@@ -1051,9 +1057,7 @@ template <int DIM> void PairSPHTVF::gather_continuity(int nall)
 
   const PairList &pl = pairs();
   const int inum = pl.inum;
-  int *ilist = pl.ilist, *numneigh = pl.numneigh;
-  bigint npairs = 0;
-  for (int ii = 0; ii < inum; ii++) npairs += numneigh[ilist[ii]];
+  const bigint npairs = listed_pairs(inum, pl.ilist, pl.numneigh);
   if (npairs > gcache_max) {
     gcache_max = npairs + npairs / 8;
     memory->destroy(gcache);

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES, expect_error, run_lmp
-from test_simd import BEST, CHANNEL, CHANNEL_DECK, ELLIPSE_COMMON, FLAGSHIP, _env, runs_here
+from test_simd import BEST, CHANNEL, CHANNEL_DECK, ELLIPSE_COMMON, FLAGSHIP, SETUP, _env, runs_here
 
 PRUNINGS = re.compile(r"Pair sph/tvf: (\d+) prunings of the neighbour list in this run")
 BUILDS = re.compile(r"Neighbor list builds = (\d+)")
@@ -93,10 +93,6 @@ def test_prune_auto_only_with_a_skin_that_pays(tmp_path):
     assert m and float(m.group(1)) == pytest.approx(0.3 * dx) and float(m.group(2)) == pytest.approx(dx)
     out = run_lmp(CHANNEL_DECK, tmp_path / "given", dict(base, skinfac=0.3, prune=0.02))
     assert "pruned to cutoff + 0.02 (neighbor skin 0.03)" in out
-
-
-SETUP = ["units lj", "dimension 2", "atom_style sph", "region box block 0 1 0 1 -0.1 0.1",
-         "create_box 1 box"]
 
 
 @pytest.mark.parametrize("bad,expect", [
