@@ -53,14 +53,16 @@ def _summary(res):
                  f"+- {math.degrees(c['theta_amplitude']):.1f}")
     return (f"ellipse: {stop}: {c['motion']}, period {period}, Y/d = {c['y_eq']:.4f} "
             f"+- {c['y_amplitude']:.4f}, {angle}, Omega = {c['omega_mean']:.4g} "
-            f"(t = {t0:.4g} to {t1:.4g}); health: {health_summary(res.get('health'))}; "
+            f"(t = {t0:.4g} to {t1:.4g}); health: {health_summary(res.get('health'), rms=True)}; "
             f"{res['steps']} steps in {res['wall_time']:.0f} s")
 
 
 # the CSV columns of `table --csv` after the parameters: from result.json
 # (stop, t_end, cpu_hours), from its classification, then the health summary
+# and the fluid's rms density deviation (percent) at its largest density finding
 CSV_RESULT = ("stop", "t_end", "motion", "period", "y_eq", "y_amplitude", "theta_mean_deg",
-              "theta_amplitude_deg", "turns", "min_gap", "contact_fraction", "health", "cpu_hours")
+              "theta_amplitude_deg", "turns", "min_gap", "contact_fraction", "health",
+              "density_rms_pct", "cpu_hours")
 
 
 def _table_csv(path, results, keys, health_summary):
@@ -68,6 +70,7 @@ def _table_csv(path, results, keys, health_summary):
     level, b/dx), then CSV_RESULT. Angles in degrees; cpu_hours is the wall
     time times the ranks."""
     import csv
+    from .runner import density_rms
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(keys + CSV_RESULT)
@@ -78,11 +81,12 @@ def _table_csv(path, results, keys, health_summary):
                 v = c.get(k)
                 return "" if v is None else f"{v * scale:.6g}"
             health = health_summary(res["health"]) if "health" in res else ""
+            rms = density_rms(res.get("health"))
             w.writerow([p.get(k, "") for k in keys] + [
                 res.get("stop", ""), f"{res.get('time', math.nan):.6g}", c.get("motion", ""),
                 num("period"), num("y_eq"), num("y_amplitude"), num("theta_mean", 180 / math.pi),
                 num("theta_amplitude", 180 / math.pi), num("turns"), num("min_gap"),
-                num("contact_fraction"), health,
+                num("contact_fraction"), health, "" if rms is None else f"{rms:.3g}",
                 f"{res['wall_time'] * res.get('nprocs', 1) / 3600:.4f}"])
 
 

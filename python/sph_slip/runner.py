@@ -386,6 +386,8 @@ _HEALTH = [
     ("inside", re.compile(r"step (\d+): (\d+) fluid atom\(s\) more than half a spacing inside")),
     ("boundary density", re.compile(r"step (\d+): (\d+) boundary density value\(s\) of fix sph/slip")),
 ]
+# the fluid's field behind a density finding (fix sph/tvf since 23 Dec 2026)
+_DENSITY_FIELD = re.compile(r"\((\d+) of (\d+) fluid atoms above it, rms ([0-9.eE+-]+)%\)")
 
 
 def parse_health(text):
@@ -395,7 +397,9 @@ def parse_health(text):
     'overlap' (depth of the ellipse in a wall), 'inside' (fluid atoms inside
     the ellipse), 'boundary density' (boundary densities raised to the
     floor of fix sph/slip since the last check). A finding is repeated only
-    when it has doubled."""
+    when it has doubled. A density finding also has, when the log gives them,
+    rms (the rms deviation of the fluid at that step, percent), above (fluid
+    atoms above the check limit) and nfluid."""
     out = []
     for line in text.splitlines():
         if not re.match(r"(WARNING|ERROR): Fix (sph/tvf|rigid/ellipse) ", line):
@@ -403,8 +407,12 @@ def parse_health(text):
         for kind, pat in _HEALTH:
             m = pat.search(line)
             if m:
-                out.append(dict(kind=kind, step=int(m.group(1)), value=float(m.group(2)),
-                                line=line.strip()))
+                f = dict(kind=kind, step=int(m.group(1)), value=float(m.group(2)), line=line.strip())
+                field = _DENSITY_FIELD.search(line) if kind == "density" else None
+                if field:
+                    f.update(above=int(field.group(1)), nfluid=int(field.group(2)),
+                             rms=float(field.group(3)))
+                out.append(f)
                 break
     return out
 
@@ -415,16 +423,34 @@ def health_findings(logfile):
     return parse_health(logfile.read_text()) if logfile.exists() else []
 
 
-def health_summary(findings):
+def health_summary(findings, rms=False):
     """One word per kind for tables: 'ok', or e.g. 'density 6.23%, inside 3'
-    (the largest value of each kind)."""
+    (the largest value of each kind); with rms, the density's field at its
+    largest finding too: 'density 6.23% (rms 0.31%)'."""
     if not findings:
         return "ok"
     worst = {}
     for f in findings:
-        worst[f["kind"]] = max(worst.get(f["kind"], 0.0), f["value"])
+        if f["kind"] not in worst or f["value"] > worst[f["kind"]]["value"]:
+            worst[f["kind"]] = f
     unit = {"density": "%"}
-    return ", ".join(f"{k} {v:.3g}{unit.get(k, '')}" for k, v in worst.items())
+    out = []
+    for k, f in worst.items():
+        word = f"{k} {f['value']:.3g}{unit.get(k, '')}"
+        if rms and "rms" in f:
+            word += f" (rms {f['rms']:.3g}%)"
+        out.append(word)
+    return ", ".join(out)
+
+
+def density_rms(findings):
+    """The fluid's rms density deviation (percent) at the largest density
+    finding, or None (no finding, or a log from before the field was
+    reported)."""
+    dens = [f for f in findings or [] if f["kind"] == "density"]
+    if not dens:
+        return None
+    return max(dens, key=lambda f: f["value"]).get("rms")
 
 
 def _mpi_comm():

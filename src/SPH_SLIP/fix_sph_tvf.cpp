@@ -58,7 +58,7 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0),
     dt_reference(DTREF_ACOUSTIC), dt_reference_visc(DTREF_VISCOUS), dtref_viscous(0), visc_reference_given(0), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
     keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0),
-    run_dev_max(0.0), run_dev_warned(0.0), run_dev_step(-1)
+    run_dev_max(0.0), run_dev_warned(0.0), run_dev_step(-1), run_dev_stats{0.0, 0, 0}
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
@@ -170,7 +170,7 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
   boundary_bits = 0;
   if (check_every > 0) nevery = check_every;
   vector_flag = 1;
-  size_vector = 8;
+  size_vector = 10;
   global_freq = 1;
   extvector = 0;
   maxexchange = 3 + NKICK;
@@ -648,7 +648,7 @@ void FixSPHTVF::save_kick()
    check names it in the log, or stops the run (action error).
 ------------------------------------------------------------------------- */
 
-double FixSPHTVF::density_deviation(double *where)
+double FixSPHTVF::density_deviation(double *where, DensityStats *stats)
 {
   double **x = atom->x;
   double *rho = atom->rho;
@@ -659,9 +659,13 @@ double FixSPHTVF::density_deviation(double *where)
     int rank;
   } in = {0.0, comm->me}, out;
   double xw[3] = {0.0, 0.0, 0.0};
+  double sums[3] = {0.0, 0.0, 0.0};    // sum dev^2, atoms above the limit, fluid atoms
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double dev = fabs(rho[i] / rho0 - 1.0);
+    sums[0] += dev * dev;
+    if (dev > check_limit) sums[1] += 1.0;
+    sums[2] += 1.0;
     if (dev > in.value) {
       in.value = dev;
       for (int k = 0; k < 3; k++) xw[k] = x[i][k];
@@ -672,7 +676,20 @@ double FixSPHTVF::density_deviation(double *where)
     MPI_Bcast(xw, 3, MPI_DOUBLE, out.rank, world);
     for (int k = 0; k < 3; k++) where[k] = xw[k];
   }
+  if (stats) {
+    double all[3];
+    MPI_Allreduce(sums, all, 3, MPI_DOUBLE, MPI_SUM, world);
+    stats->rms = all[2] > 0.0 ? sqrt(all[0] / all[2]) : 0.0;
+    stats->above = (bigint) all[1];
+    stats->nfluid = (bigint) all[2];
+  }
   return out.value;
+}
+
+// the field behind a density warning, for the log
+std::string FixSPHTVF::density_field(const DensityStats &s) const
+{
+  return fmt::format("{} of {} fluid atoms above it, rms {:.3g}%", s.above, s.nfluid, 100.0 * s.rms);
 }
 
 // fluid atoms on the solid side of a plane wall (fix sph/slip plane); the
@@ -711,22 +728,25 @@ void FixSPHTVF::end_of_step()
 {
   double where[3], deepest;
   std::string wall;
-  const double dev = density_deviation(where);
+  DensityStats field;
+  const double dev = density_deviation(where, &field);
   const bigint ncross = wall_crossings(deepest, wall);
   const double h = pair->kernel.h;
   std::vector<std::string> msgs;
   if (dev > run_dev_max) {
     run_dev_max = dev;
     run_dev_step = update->ntimestep;
+    run_dev_stats = field;
     for (int k = 0; k < 3; k++) run_dev_where[k] = where[k];
   }
   if (dev > check_limit && check_due(dev, warned_rho)) {
     run_dev_warned = MAX(run_dev_warned, dev);
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
-        "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the flow is no longer weakly "
+        "{:.4g}, {:.4g}), above the check limit of {:.3g}% ({}): the flow is no longer weakly "
         "compressible (raise the sound speed or lower the time step; see doc/stability)",
-        id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit));
+        id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit,
+        density_field(field)));
   }
   if (check_due((double) ncross, warned_cross))
     msgs.push_back(fmt::format(
@@ -763,11 +783,11 @@ void FixSPHTVF::post_run()
   if (comm->me == 0)
     error->warning(FLERR,
                    "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
-                   "{:.4g}, {:.4g}), above the check limit of {:.3g}%: the largest deviation of this "
-                   "run's checks, not reported before (a warning repeats only when its value has "
-                   "doubled; see doc/fix_sph_tvf)",
+                   "{:.4g}, {:.4g}), above the check limit of {:.3g}% ({}): the largest deviation "
+                   "of this run's checks, not reported before (a warning repeats only when its "
+                   "value has doubled; see doc/fix_sph_tvf)",
                    id, run_dev_step, 100.0 * run_dev_max, run_dev_where[0], run_dev_where[1],
-                   run_dev_where[2], 100.0 * check_limit);
+                   run_dev_where[2], 100.0 * check_limit, density_field(run_dev_stats));
 }
 
 void FixSPHTVF::check_report(const std::vector<std::string> &findings)
@@ -780,13 +800,19 @@ void FixSPHTVF::check_report(const std::vector<std::string> &findings)
 
 /* ----------------------------------------------------------------------
    global vector: dt, max |rho/rho0 - 1| over fluid, fluid kinetic energy,
-   fluid momentum (3), number of fluid atoms, fluid atoms beyond wall planes
+   fluid momentum (3), number of fluid atoms, fluid atoms beyond wall planes,
+   rms |rho/rho0 - 1| over fluid, fluid atoms above the check limit
 ------------------------------------------------------------------------- */
 
 double FixSPHTVF::compute_vector(int n)
 {
   if (n == 0) return update->dt;
   if (n == 1) return density_deviation(nullptr);
+  if (n == 8 || n == 9) {
+    DensityStats field;
+    density_deviation(nullptr, &field);
+    return n == 8 ? field.rms : (double) field.above;
+  }
   if (n == 7) {
     double deepest;
     std::string wall;

@@ -29,6 +29,14 @@ class FixSPHSlip;
 
 class FixSPHTVF : public Fix {
  public:
+  // the fluid's density field at a check: a single atom's largest deviation
+  // can be an outlier of particle disorder while the field is weakly
+  // compressible, so the check reports the rms and the share above the limit
+  struct DensityStats {
+    double rms;        // sqrt(mean (rho/rho0 - 1)^2) over the fluid
+    bigint above;      // fluid atoms with |rho/rho0 - 1| > check limit
+    bigint nfluid;
+  };
   // the package's hub: the one fix sph/tvf of the input, found by the styles
   // that need it in their init(); an error naming who asks if there is none
   // or more than one
@@ -142,13 +150,15 @@ class FixSPHTVF : public Fix {
   // (warnings repeat only when a value has doubled)
   double run_dev_max, run_dev_warned, run_dev_where[3];
   bigint run_dev_step;
+  DensityStats run_dev_stats;    // the field at the step of run_dev_max
   double warned_cross;
 
   void save_kick();
   void unstable(int, double drift = 0.0);
   void update_boundaries();
   double auto_timestep();
-  double density_deviation(double *where);
+  double density_deviation(double *where, DensityStats *stats = nullptr);
+  std::string density_field(const DensityStats &s) const;
   bigint wall_crossings(double &deepest, std::string &wall);
 };
 

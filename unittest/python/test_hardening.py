@@ -279,3 +279,78 @@ def test_the_log_shows_the_largest_density_deviation_of_the_checks(tmp_path, lim
     first = found[0]["value"]
     extra = [f for f in found if "not reported before" in f["line"]]
     assert len(extra) == (1 if 100.0 * seen <= 2.0 * first else 0), found
+
+
+FIELD_DECK = """\
+# a Taylor-Green vortex in the periodic unit box (30 x 30, c = 10) with its
+# pressure field in the initial density (|rho/rho0 - 1| up to 0.5%), the
+# health check every 10 steps at a limit inside that range
+variable        dx equal 1.0/30
+units           lj
+dimension       2
+atom_style      sph
+boundary        p p p
+newton          on
+comm_modify     vel yes
+lattice         sq $(1.0/v_dx^2) origin 0.5 0.5 0.0
+region          box block 0 1 0 1 $(-0.5*v_dx) $(0.5*v_dx) units box
+create_box      1 box
+create_atoms    1 box
+mass            1 $(v_dx^2)
+variable        ux atom -cos(2*PI*x)*sin(2*PI*y)
+variable        uy atom  sin(2*PI*x)*cos(2*PI*y)
+variable        rho_init atom 1.0-0.25*(cos(4*PI*x)+cos(4*PI*y))/100.0
+velocity        all set v_ux v_uy 0.0 units box
+set             group all sph/rho v_rho_init
+displace_atoms  all random 0.1 0.1 0.0 48281 units lattice
+pair_style      sph/tvf $(3*v_dx) c 10.0 rho0 1.0
+pair_coeff      * * 0.01
+neighbor        $(0.3*v_dx) bin
+fix             tvf all sph/tvf reset 10 check 10 ${limit} warn
+fix             2d all enforce2d
+compute         rhoatom all sph/rho/atom
+thermo_style    custom step f_tvf[2] f_tvf[7] f_tvf[9] f_tvf[10]
+thermo_modify   format float %.15g
+thermo          10
+dump            d all custom 200 rho.dump id type c_rhoatom
+dump_modify     d format float %.17g sort id
+run             200
+"""
+
+
+@pytest.mark.parametrize("np_", [1, 2])
+def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
+    """fix sph/tvf's vector elements 9 and 10 are the rms of |rho/rho0 - 1|
+    over the fluid and the number of fluid atoms above the check limit, and
+    each density warning names both, so that a single atom's outlier can be
+    told from a compressed field. Asserted against the atoms' densities of a
+    dump at the last step (max, rms to 1e-12 relative, the count exactly),
+    serially and on 2 ranks (the MPI sums), and every warning's numbers
+    against the thermo row of its step (the 3 significant digits printed)."""
+    limit = 2.0e-3
+    deck = tmp_path / "in.field"
+    deck.write_text(FIELD_DECK)
+    out = run_lmp(deck, tmp_path, {"limit": limit}, np=np_)
+    rows = {}
+    log = (tmp_path / "log.lammps").read_text()
+    for block in log.split("Step ")[1:]:
+        for line in block.split("Loop time")[0].splitlines()[1:]:
+            v = line.split()
+            if len(v) == 5 and v[0].isdigit():
+                rows[int(v[0])] = [float(x) for x in v[1:]]
+    lines = (tmp_path / "rho.dump").read_text().splitlines()
+    n = int(lines[3])
+    assert int(lines[9 + n + 1]) == 200    # the second frame (the first is step 0)
+    data = np.array([[float(x) for x in l.split()] for l in lines[9 + n + 9:9 + n + 9 + n]])
+    dev = np.abs(data[:, 2] - 1.0)    # every atom is fluid, rho0 = 1
+    dmax, nfluid, rms, above = rows[200]
+    assert nfluid == len(dev)
+    assert dmax == pytest.approx(dev.max(), rel=1e-12)
+    assert rms == pytest.approx(np.sqrt(np.mean(dev ** 2)), rel=1e-12)
+    assert above == (dev > limit).sum() and 0 < above < nfluid    # the check has something to count
+    found = [f for f in runner.parse_health(out) if f["kind"] == "density"]
+    assert found and all("rms" in f for f in found)
+    for f in found:
+        dmax, nfluid, rms, above = rows[f["step"]]
+        assert (f["above"], f["nfluid"]) == (above, nfluid), f
+        assert f["rms"] == pytest.approx(100.0 * rms, rel=5e-3), f

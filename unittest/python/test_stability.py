@@ -8,7 +8,8 @@
    and a case with a large slip length on the upper wall.  No error, finite
    output, the fluid between the walls, the ellipse off both walls, and the
    fluid density within 3% of rho0 (except beta 1.1 at Re 1, where the
-   measured excess is asserted instead; see DENSITY_EXCEEDED).
+   measured excess is asserted instead; see DENSITY_EXCEEDED), and the rms
+   of the fluid's density deviation below 1% in every case.
 2. Known failures stop with a message or show in the output, and the judge
    of the stability map (sph_slip.stability, drawn by bench/stability_map.py)
    names them.
@@ -97,12 +98,17 @@ def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, Llo,
     assert np.all(np.isfinite(traj))
     assert traj[:, 7].min() > 0 and traj[:, 8].min() > 0, (traj[:, 7].min(), traj[:, 8].min())
     d = beta * A
-    drho = []
+    drho, rms = [], []
     for step, f in frames:
         fluid = f[f[:, 1] == 1]
         assert np.all(np.isfinite(fluid))
         assert fluid[:, 3].min() > -d and fluid[:, 3].max() < d, step   # no wall crossing
         drho.append(np.abs(fluid[:, 6] - 1).max())
+        rms.append(np.sqrt(np.mean((fluid[:, 6] - 1) ** 2)))
+    # the field as a whole is weakly compressible everywhere in the range,
+    # beta 1.1 included (its excess is a few atoms: fix sph/tvf's warning
+    # counts them): rms below Mach^2 = 1%
+    assert max(rms) < DRHO_TARGET, max(rms)
     if (beta, Re) in DENSITY_EXCEEDED:
         assert max(drho) > DRHO_MAX, "the known density excess is gone: update doc/stability.rst"
     else:

@@ -177,6 +177,12 @@ def test_health_findings_reach_result_and_table(tmp_path):
         assert float(row["cpu_hours"]) == pytest.approx(res["wall_time"] * res["nprocs"] / 3600, abs=1e-4)
     assert got["1.1"]["health"] == f"density {max(f['value'] for f in dens):.3g}%"
     assert got["1.4"]["health"] == "ok"
+    # the field behind the largest density finding: its rms (below the
+    # largest atom's deviation, as an rms must be) in the CSV; none for 1.4
+    worst = max(dens, key=lambda f: f["value"])
+    assert 0.0 < worst["rms"] < worst["value"] and 0 < worst["above"] < worst["nfluid"]
+    assert float(got["1.1"]["density_rms_pct"]) == pytest.approx(worst["rms"], rel=1e-2)
+    assert got["1.4"]["density_rms_pct"] == ""
 
 
 def test_failed_case_recorded_and_retried(tmp_path):
