@@ -165,10 +165,12 @@ def classify(t, y, theta, omega, gap_lower, gap_upper, repulsion=None, **kw):
 
 
 def load_traj(path):
-    """traj.dat of in.ellipse as a dict of columns."""
+    """traj.dat of in.ellipse as a dict of columns (wall_sph, the flag of the
+    body-wall SPH interaction, only in files that have it)."""
     d = np.loadtxt(path, comments="#", ndmin=2)
-    names = ("time", "X", "Y", "theta", "U", "V", "Omega", "gap_lower", "gap_upper", "repulsion")
-    return {n: d[:, i] for i, n in enumerate(names)}
+    names = ("time", "X", "Y", "theta", "U", "V", "Omega", "gap_lower", "gap_upper", "repulsion",
+             "wall_sph")
+    return {n: d[:, i] for i, n in enumerate(names[:d.shape[1]])}
 
 
 def classify_traj(path, **kw):

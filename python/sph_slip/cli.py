@@ -140,10 +140,11 @@ def main(argv=None):
                    "CPU hours")
 
     pl = sub.add_parser("plot", help="write a PNG figure of a dump, runs or a sweep")
-    pl.add_argument("kind", choices=("profile", "pressure", "surface", "trajectory", "phase",
-                                     "equilibrium"))
+    pl.add_argument("kind", choices=("profile", "pressure", "surface", "trajectory", "period",
+                                     "phase", "equilibrium"))
     pl.add_argument("inputs", nargs="+", help="profile/pressure/surface: a dump; trajectory: "
-                    "traj.dat files or case directories; phase/equilibrium: a sweep directory")
+                    "traj.dat files or case directories; period: case directories (one period "
+                    "of each); phase/equilibrium: a sweep directory")
     pl.add_argument("-o", "--out", required=True, help="PNG file to write")
     pl.add_argument("--scene", help="scene.json (default: next to the dump)")
     pl.add_argument("--frame", type=int, default=-1, help="dump frame (default: the last)")
@@ -289,6 +290,8 @@ def _plot(plots, k, inp, a):
                                             ngamma=a.ngamma)
     elif k == "trajectory":
         out = plots.trajectory_figure(inp, a.out, label=a.label)
+    elif k == "period":
+        out = plots.period_figure(inp, a.out)
     elif k == "phase":
         out = plots.phase_diagram_figure(inp[0], x=a.x, y=a.y, out=a.out)
     else:

@@ -4,7 +4,8 @@ Dump figures (a dump path or a loaded :class:`sph_slip.analysis.Dump`, and
 its scene.json; the last frame unless ``frame`` is given):
 :func:`profile_figure`, :func:`pressure_map_figure`,
 :func:`surface_pressure_figure`.
-Run figures: :func:`trajectory_figure` (traj.dat files or case directories).
+Run figures: :func:`trajectory_figure` (traj.dat files or case directories),
+:func:`period_figure` (case directories: one period of each).
 Sweep figures (a sweep directory of case directories with result.json):
 :func:`phase_diagram_figure`, :func:`equilibrium_figure`.
 Each function writes `out` and returns its path.
@@ -180,6 +181,85 @@ def trajectory_figure(sources, out="trajectory.png", label="Lup"):
     ax[1, 0].set_ylabel("$\\theta$ (rad)")
     ax[1, 0].set_xlabel("$X/d$")
     ax[0, 0].legend(fontsize="small")
+    return _save(fig, out)
+
+
+# the panels of period_figure: (key of period_window's dict, axis label)
+PERIOD_PANELS = (("X", "$(X - X_0)/d$"), ("U", "$V_x/U_0$"), ("Y", "$Y/d$"), ("V", "$V_y/U_0$"),
+                 ("cos", "$\\cos\\theta$"), ("Omega", "$\\Omega d/U_0$"),
+                 ("gap", "smallest gap $/d$"), ("contact", "wall interaction"))
+
+
+def period_window(case, length=None):
+    """The last period of a case directory (traj.dat, result.json with its
+    classification, scene.json for U0 and d), scaled as the study's period
+    panels: t - t0, (X - X0)/d, V_x/U0, Y/d, V_y/U0, cos theta, Omega d/U0,
+    the smallest body-wall gap / d, and the wall interaction (1 where the
+    repulsion or the body-wall SPH interaction acts, else 0). The window is
+    the classifier's period (for tumbling and rolling its half-turn time,
+    a period of the ellipse's motion, which is symmetric under theta + pi),
+    or `length` for a case without one (leaning, inclined; default: one
+    time unit). Returns a dict of arrays and 'T' (the window), 'motion'."""
+    case = pathlib.Path(case)
+    for f in (runner.RESULT, "scene.json", "traj.dat"):
+        if not (case / f).is_file():
+            raise ValueError(f"{case}: no {f} (period panels take case directories of the runner)")
+    res = json.loads((case / runner.RESULT).read_text())
+    scene = json.loads((case / "scene.json").read_text())
+    c = load_traj(case / "traj.dat")
+    cl = res.get("classification") or {}
+    T = cl.get("period") or length or 1.0
+    t = c["time"]
+    if T > t[-1] - t[0]:
+        raise ValueError(f"{case}: the run ({t[-1] - t[0]:.4g} time units) is shorter than "
+                         f"the window {T:.4g}")
+    m = t >= t[-1] - T
+    U0, d = scene["U0"], scene["d"]
+    flag = c["repulsion"][m] != 0
+    if "wall_sph" in c:
+        flag = flag | (c["wall_sph"][m] != 0)
+    return dict(t=t[m] - t[m][0], X=c["X"][m] - c["X"][m][0], U=c["U"][m] / U0, Y=c["Y"][m],
+                V=c["V"][m] / U0, cos=np.cos(c["theta"][m]), Omega=c["Omega"][m] * d / U0,
+                gap=np.minimum(c["gap_lower"][m], c["gap_upper"][m]) / d,
+                contact=flag.astype(float), T=T, motion=cl.get("motion", "unknown"),
+                periodic=cl.get("period") is not None, params=res.get("params", {}))
+
+
+def period_figure(cases, out="period.png"):
+    """One period of each case (case directories of the runner), in the
+    eight panels of the study's beta 1.1 figure (period_window): one line
+    per case against the time since the window's start, labelled with the
+    motion type, the slip lengths and the period. A case without a period
+    (leaning, inclined) shows a window as long as the longest period of the
+    others."""
+    cases = [pathlib.Path(p) for p in cases]
+    periods = []
+    for p in cases:
+        if not (p / runner.RESULT).is_file():
+            raise ValueError(f"{p}: no {runner.RESULT} (period panels take case directories of "
+                             "the runner)")
+        cl = json.loads((p / runner.RESULT).read_text()).get("classification") or {}
+        if cl.get("period"):
+            periods.append(cl["period"])
+    length = max(periods) if periods else None
+    fig, ax = _figure(4, 2, size=(9.0, 9.0), sharex=True)
+    for k, p in enumerate(cases):
+        w = period_window(p, length)
+        slip = ", ".join(f"{n} {w['params'][n]:g}" for n in ("Lup", "Llo", "Le")
+                         if isinstance(w["params"].get(n), (int, float)) and w["params"][n])
+        lab = f"{k + 1}: {w['motion']}" + (f" ({slip})" if slip else " (no slip)") + \
+            (f", T = {w['T']:.3g}" if w["periodic"] else ", no period")
+        for n, (key, ylabel) in enumerate(PERIOD_PANELS):
+            a = ax[n // 2, n % 2]
+            y = w[key] * 0.8 + k if key == "contact" else w[key]   # one band per case
+            a.plot(w["t"], y, label=lab if n == 0 else None)
+            a.set_ylabel(ylabel)
+    ax[3, 1].set_yticks([k + 0.4 for k in range(len(cases))],
+                        [f"{k + 1}" for k in range(len(cases))])
+    ax[3, 1].set_ylabel("wall interaction (case 1, 2, ...)")
+    for a in ax[3]:
+        a.set_xlabel("$t - t_0$")
+    ax[0, 0].legend(fontsize="x-small")
     return _save(fig, out)
 
 

@@ -366,3 +366,59 @@ def test_plot_cli(kind, flagship, sweep_dir, tmp_path, capsys):
              "phase": ["--x", "Lup", "--y", "beta"], "equilibrium": ["--x", "Lup"]}.get(kind, [])
     assert cli.main(["plot", kind, *inputs, "-o", str(out), *extra]) == 0
     assert is_png(out) and capsys.readouterr().out.strip() == str(out)
+
+
+def period_case(root, name, period, motion="lying", T_run=10.0):
+    """A case directory with a synthetic traj.dat (samples every 0.01: U =
+    5, V = 0.1 sin, Omega = 2, gaps 0.3 + 0.1 t / 0.2, wall_sph on for t >=
+    9.5), its result.json (classification with `period`) and scene.json
+    (U0 = 10, d = 0.5)."""
+    d = root / name
+    d.mkdir(parents=True)
+    t = np.arange(0, T_run + 1e-9, 0.01)
+    cols = [t, 2 + 10 * t, 0.1 * np.sin(t), 0.3 * t, 5 + 0 * t, 0.1 * np.sin(t), 2 + 0 * t,
+            0.3 + 0.1 * t, 0.2 + 0 * t, 0 * t, (t >= 9.5).astype(float)]
+    d.joinpath("traj.dat").write_text(
+        "# time X/d Y/d theta U V Omega gap_lower gap_upper repulsion wall_sph\n" +
+        "\n".join(" ".join(f"{c[i]:.10g}" for c in cols) for i in range(len(t))) + "\n")
+    d.joinpath("result.json").write_text(json.dumps(
+        {"params": {"Lup": 0.4}, "classification": {"motion": motion, "period": period}}))
+    d.joinpath("scene.json").write_text(json.dumps({"U0": 10.0, "d": 0.5}))
+    return d
+
+
+def test_period_window_scales_the_last_period(tmp_path):
+    """period_window: the last period of the run (here 2 of 10 time units),
+    t from 0, X from 0, V/U0, Omega d/U0, the smaller gap / d, the wall
+    interaction where wall_sph is set; a case without a period takes the
+    length given; a window longer than the run and a directory without
+    result.json are refused with the reason."""
+    w = plots.period_window(period_case(tmp_path, "p", 2.0))
+    assert w["T"] == 2.0 and w["periodic"] and w["motion"] == "lying"
+    assert w["t"][0] == 0.0 and w["t"][-1] == pytest.approx(2.0, abs=1e-9)
+    assert w["X"][0] == 0.0 and w["X"][-1] == pytest.approx(20.0, rel=1e-9)
+    assert np.allclose(w["U"], 0.5) and np.allclose(w["Omega"], 2 * 0.5 / 10.0)
+    assert np.allclose(w["V"], 0.1 * np.sin(8.0 + w["t"]) / 10.0)
+    assert np.allclose(w["cos"], np.cos(0.3 * (8.0 + w["t"])))
+    assert np.allclose(w["gap"], 0.2 / 0.5)          # the upper gap is the smaller one
+    assert np.array_equal(w["contact"], (w["t"] >= 1.5 - 1e-9).astype(float))
+    w = plots.period_window(period_case(tmp_path, "lean", None, motion="leaning"), length=3.0)
+    assert w["T"] == 3.0 and not w["periodic"] and w["t"][-1] == pytest.approx(3.0, abs=1e-9)
+    with pytest.raises(ValueError, match="shorter than the window 12"):
+        plots.period_window(period_case(tmp_path, "long", 12.0))
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ValueError, match="no result.json"):
+        plots.period_window(tmp_path / "empty")
+
+
+def test_period_figure_cli(tmp_path, capsys):
+    """plot period: one PNG of a periodic and a non-periodic case (the
+    latter on the other's period); a bad input is a message, not a
+    traceback."""
+    cases = [period_case(tmp_path, "a", 2.0), period_case(tmp_path, "b", None, motion="leaning")]
+    out = tmp_path / "period.png"
+    assert cli.main(["plot", "period", *map(str, cases), "-o", str(out)]) == 0
+    assert is_png(out) and capsys.readouterr().out.strip() == str(out)
+    (tmp_path / "empty").mkdir()
+    assert cli.main(["plot", "period", str(tmp_path / "empty"), "-o", str(out)]) != 0
+    assert "no result.json" in capsys.readouterr().err
