@@ -197,7 +197,8 @@ def period_window(case, length=None):
     the smallest body-wall gap / d, and the wall interaction (1 where the
     repulsion or the body-wall SPH interaction acts, else 0). The window is
     the classifier's period (for tumbling and rolling its half-turn time,
-    a period of the ellipse's motion, which is symmetric under theta + pi),
+    a period of the ellipse's motion, which is symmetric under theta + pi,
+    so that cos theta runs from c to -c over it),
     or `length` for a case without one (leaning, inclined; default: one
     time unit). Returns a dict of arrays and 'T' (the window), 'motion'."""
     case = pathlib.Path(case)
@@ -206,7 +207,14 @@ def period_window(case, length=None):
             raise ValueError(f"{case}: no {f} (period panels take case directories of the runner)")
     res = json.loads((case / runner.RESULT).read_text())
     scene = json.loads((case / "scene.json").read_text())
+    missing = [k for k in ("U0", "d") if k not in scene]
+    if missing:
+        raise ValueError(f"{case}: scene.json has no {', '.join(missing)}")
     c = load_traj(case / "traj.dat")
+    if len(c) < 10 or len(c["time"]) < 2:
+        raise ValueError(f"{case}: traj.dat has {len(c['time'])} rows of {len(c)} columns; "
+                         "in.ellipse writes at least 10 (time X/d Y/d theta U V Omega "
+                         "gap_lower gap_upper repulsion)")
     cl = res.get("classification") or {}
     T = cl.get("period") or length or 1.0
     t = c["time"]

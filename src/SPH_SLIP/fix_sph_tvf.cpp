@@ -57,8 +57,8 @@ FixSPHTVF::FixSPHTVF(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vaux(nullptr), transport(1), reset_steps(10), reset_every(10),
     staged(1), pair(nullptr), kick(nullptr), dtv(0.0), dtf(0.0), dtb(0.0), dtref(0.0),
     dt_reference(DTREF_ACOUSTIC), dt_reference_visc(DTREF_VISCOUS), dtref_viscous(0), visc_reference_given(0), dt_factor(0.0), dt_acoustic(DT_ACOUSTIC), dt_viscous(DT_VISCOUS), restored(0),
-    keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0), warned_cross(0.0),
-    run_dev_max(0.0), run_dev_warned(0.0), run_dev_step(-1), run_dev_stats{0.0, 0, 0}
+    keep_boundary_rho(0), vaux_valid(0), check_every(100), check_limit(0.03), check_action(CHECK_WARN), warned_rho(0.0),
+    run_dev_max(0.0), run_dev_warned(0.0), run_dev_step(-1), run_dev_stats{0.0, 0, 0}, warned_cross(0.0)
 {
   if (!atom->rho_flag)
     error->all(FLERR, "Fix sph/tvf requires atom_style sph");
@@ -743,8 +743,10 @@ void FixSPHTVF::end_of_step()
     run_dev_warned = MAX(run_dev_warned, dev);
     msgs.push_back(fmt::format(
         "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
-        "{:.4g}, {:.4g}), above the check limit of {:.3g}% ({}): the flow is no longer weakly "
-        "compressible (raise the sound speed or lower the time step; see doc/stability)",
+        "{:.4g}, {:.4g}), above the check limit of {:.3g}% ({}): an rms near the limit or many "
+        "atoms above it mean the flow is no longer weakly compressible, a few atoms far above "
+        "the rms particle disorder (raise the sound speed or lower the time step; see "
+        "doc/stability)",
         id, update->ntimestep, 100.0 * dev, where[0], where[1], where[2], 100.0 * check_limit,
         density_field(field)));
   }

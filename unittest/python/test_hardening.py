@@ -350,6 +350,9 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
     assert above == (dev > limit).sum() and 0 < above < nfluid    # the check has something to count
     found = [f for f in runner.parse_health(out) if f["kind"] == "density"]
     assert found and all("rms" in f for f in found)
+    worst = max(found, key=lambda f: f["value"])
+    assert runner.health_summary(found, rms=True) == f"density {worst['value']:.3g}% (rms {worst['rms']:.3g}%)"
+    assert runner.health_summary(found) == f"density {worst['value']:.3g}%"
     for f in found:
         dmax, nfluid, rms, above = rows[f["step"]]
         assert (f["above"], f["nfluid"]) == (above, nfluid), f

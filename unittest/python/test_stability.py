@@ -106,9 +106,19 @@ def test_default_method_is_stable_across_the_range(tmp_path, beta, Re, Lup, Llo,
         drho.append(np.abs(fluid[:, 6] - 1).max())
         rms.append(np.sqrt(np.mean((fluid[:, 6] - 1) ** 2)))
     # the field as a whole is weakly compressible everywhere in the range,
-    # beta 1.1 included (its excess is a few atoms: fix sph/tvf's warning
-    # counts them): rms below Mach^2 = 1%
+    # beta 1.1 included (its excess is a few atoms): rms below Mach^2 = 1%
     assert max(rms) < DRHO_TARGET, max(rms)
+    # fix sph/tvf's warning gives the field of its step as the dump has it
+    # (the check and the dump are both every 100 steps): the atoms above
+    # the check's 3% and the rms (3 significant digits printed)
+    by_step = dict(frames)
+    for f in parse_health(out):
+        if f["kind"] != "density":
+            continue
+        fluid = by_step[f["step"]][by_step[f["step"]][:, 1] == 1]
+        dev = np.abs(fluid[:, 6] - 1)
+        assert (f["above"], f["nfluid"]) == ((dev > DRHO_MAX).sum(), len(dev)), f
+        assert f["rms"] == pytest.approx(100 * np.sqrt(np.mean(dev ** 2)), rel=5e-3), f
     if (beta, Re) in DENSITY_EXCEEDED:
         assert max(drho) > DRHO_MAX, "the known density excess is gone: update doc/stability.rst"
     else:

@@ -368,16 +368,19 @@ def test_plot_cli(kind, flagship, sweep_dir, tmp_path, capsys):
     assert is_png(out) and capsys.readouterr().out.strip() == str(out)
 
 
-def period_case(root, name, period, motion="lying", T_run=10.0):
-    """A case directory with a synthetic traj.dat (samples every 0.01: U =
-    5, V = 0.1 sin, Omega = 2, gaps 0.3 + 0.1 t / 0.2, wall_sph on for t >=
-    9.5), its result.json (classification with `period`) and scene.json
-    (U0 = 10, d = 0.5)."""
+def period_case(root, name, period, motion="lying", T_run=10.0, wall_sph=True):
+    """A case directory with a synthetic traj.dat (samples every 0.01: Y/d =
+    0.1 cos, U = 5, V = 0.1 sin, Omega = 2, gaps 0.3 + 0.1 t / 0.2, the
+    repulsion on for 9.0 <= t < 9.2, wall_sph (the 11th column, or none)
+    on for t >= 9.5), its result.json (classification with `period`) and
+    scene.json (U0 = 10, d = 0.5)."""
     d = root / name
     d.mkdir(parents=True)
     t = np.arange(0, T_run + 1e-9, 0.01)
-    cols = [t, 2 + 10 * t, 0.1 * np.sin(t), 0.3 * t, 5 + 0 * t, 0.1 * np.sin(t), 2 + 0 * t,
-            0.3 + 0.1 * t, 0.2 + 0 * t, 0 * t, (t >= 9.5).astype(float)]
+    cols = [t, 2 + 10 * t, 0.1 * np.cos(t), 0.3 * t, 5 + 0 * t, 0.1 * np.sin(t), 2 + 0 * t,
+            0.3 + 0.1 * t, 0.2 + 0 * t, ((t >= 9.0 - 1e-9) & (t < 9.2 - 1e-9)).astype(float)]
+    if wall_sph:
+        cols.append((t >= 9.5 - 1e-9).astype(float))
     d.joinpath("traj.dat").write_text(
         "# time X/d Y/d theta U V Omega gap_lower gap_upper repulsion wall_sph\n" +
         "\n".join(" ".join(f"{c[i]:.10g}" for c in cols) for i in range(len(t))) + "\n")
@@ -398,10 +401,15 @@ def test_period_window_scales_the_last_period(tmp_path):
     assert w["t"][0] == 0.0 and w["t"][-1] == pytest.approx(2.0, abs=1e-9)
     assert w["X"][0] == 0.0 and w["X"][-1] == pytest.approx(20.0, rel=1e-9)
     assert np.allclose(w["U"], 0.5) and np.allclose(w["Omega"], 2 * 0.5 / 10.0)
+    assert np.allclose(w["Y"], 0.1 * np.cos(8.0 + w["t"]))       # Y/d as traj.dat has it
     assert np.allclose(w["V"], 0.1 * np.sin(8.0 + w["t"]) / 10.0)
     assert np.allclose(w["cos"], np.cos(0.3 * (8.0 + w["t"])))
     assert np.allclose(w["gap"], 0.2 / 0.5)          # the upper gap is the smaller one
-    assert np.array_equal(w["contact"], (w["t"] >= 1.5 - 1e-9).astype(float))
+    rep = (w["t"] >= 1.0 - 1e-6) & (w["t"] < 1.2 - 1e-6)
+    assert np.array_equal(w["contact"], (rep | (w["t"] >= 1.5 - 1e-6)).astype(float))
+    # a traj.dat without the wall_sph column: the repulsion alone
+    w = plots.period_window(period_case(tmp_path, "old", 2.0, wall_sph=False))
+    assert np.array_equal(w["contact"], rep.astype(float))
     w = plots.period_window(period_case(tmp_path, "lean", None, motion="leaning"), length=3.0)
     assert w["T"] == 3.0 and not w["periodic"] and w["t"][-1] == pytest.approx(3.0, abs=1e-9)
     with pytest.raises(ValueError, match="shorter than the window 12"):
@@ -409,6 +417,14 @@ def test_period_window_scales_the_last_period(tmp_path):
     (tmp_path / "empty").mkdir()
     with pytest.raises(ValueError, match="no result.json"):
         plots.period_window(tmp_path / "empty")
+    bad = period_case(tmp_path, "noU0", 2.0)
+    (bad / "scene.json").write_text(json.dumps({"d": 0.5}))
+    with pytest.raises(ValueError, match="scene.json has no U0"):
+        plots.period_window(bad)
+    bad = period_case(tmp_path, "short", 2.0)
+    (bad / "traj.dat").write_text("# time X/d\n0 1\n1 2\n")
+    with pytest.raises(ValueError, match="in.ellipse writes at least 10"):
+        plots.period_window(bad)
 
 
 def test_period_figure_cli(tmp_path, capsys):

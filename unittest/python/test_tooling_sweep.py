@@ -181,7 +181,7 @@ def test_health_findings_reach_result_and_table(tmp_path):
     # largest atom's deviation, as an rms must be) in the CSV; none for 1.4
     worst = max(dens, key=lambda f: f["value"])
     assert 0.0 < worst["rms"] < worst["value"] and 0 < worst["above"] < worst["nfluid"]
-    assert float(got["1.1"]["density_rms_pct"]) == pytest.approx(worst["rms"], rel=1e-2)
+    assert float(got["1.1"]["density_rms_pct"]) == worst["rms"]
     assert got["1.4"]["density_rms_pct"] == ""
 
 
