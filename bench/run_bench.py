@@ -75,18 +75,29 @@ def cpu_times():
         return 0, 0
 
 
-def run(deck, scene, ranks, steps, simd=None, extra=None):
+def run(deck, scene, ranks, steps, simd=None, extra=None, cpu=None):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     if simd:
         env["SPH_SLIP_SIMD"] = simd[0]
         if simd[1]:
             env["SPH_SLIP_SIMD_SUM"] = simd[1]
+    # a 1-rank run (lmp without mpirun) on the core given: the virtual cores
+    # of one guest can differ in speed by 1.5 times (bench/README.md), so the
+    # codes of a comparison must run on the same one; the child inherits it
+    pinned = ranks == 1 and cpu is not None and hasattr(os, "sched_setaffinity")
+    if pinned:
+        saved = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {cpu})
     t0, s0 = cpu_times()
-    with tempfile.TemporaryDirectory() as tmp:
-        out = launch.run(HERE / deck, tmp, dict(scene=HERE / scene, nsteps=steps, **(extra or {})),
-                         np=ranks,
-                         log="none", echo="none", mpi_args=["--bind-to", "core"], env=env,
-                         check=True).stdout
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = launch.run(HERE / deck, tmp, dict(scene=HERE / scene, nsteps=steps, **(extra or {})),
+                             np=ranks,
+                             log="none", echo="none", mpi_args=["--bind-to", "core"], env=env,
+                             check=True).stdout
+    finally:
+        if pinned:
+            os.sched_setaffinity(0, saved)
     t1, s1 = cpu_times()
     # a virtual machine's hypervisor may take CPU time away ("steal"): a run
     # with much steal measures the host, not the code
@@ -116,7 +127,13 @@ def main():
     ap.add_argument("--by", choices=["wall", "cpu"], default="wall",
                     help="keep the fastest run and form the ratios by wall time or by the loop's CPU time "
                          "(wall x LAMMPS' CPU use: steadier on a host shared with other jobs)")
+    ap.add_argument("--cpu", type=int, metavar="N",
+                    help="run the 1-rank runs on core N (taskset-like; default: wherever the "
+                         "kernel puts them)")
     args = ap.parse_args()
+    if args.cpu is not None and args.cpu not in os.sched_getaffinity(0):
+        ap.error(f"--cpu {args.cpu}: not a core this process may use "
+                 f"({sorted(os.sched_getaffinity(0))})")
     flags = cpu_flags()
     variants = []
     for v in args.simd or []:
@@ -151,7 +168,7 @@ def main():
             best = {}
             for _ in range(args.repeat):
                 for code, (deck, simd) in decks.items():
-                    res = run(deck, scene, ranks, args.steps, simd, extra)
+                    res = run(deck, scene, ranks, args.steps, simd, extra, cpu=args.cpu)
                     key = 0 if args.by == "wall" else 6
                     if code not in best or res[key] < best[code][key]:
                         best[code] = res
@@ -163,7 +180,8 @@ def main():
                 rows.append(dict(case=case, code=code, ranks=ranks, steps=n, atoms=natoms,
                                  seconds=t, ns_per_atom_step=ns, ns_wall=ns_wall, ns_cpu_per_rank=ns_cpu,
                                  cpu_use=cpu / t, pair_fraction=tpair / t,
-                                 modify_fraction=tmod / t, cpu_steal=steal))
+                                 modify_fraction=tmod / t, cpu_steal=steal,
+                                 core=args.cpu if ranks == 1 else None))
                 print(f"{case:8s} {code:22s} {ranks} rank(s): {ns:8.1f} ns/atom/step by {args.by} "
                       f"(wall {ns_wall:.1f}, CPU {ns_cpu:.1f} per rank, CPU use {100 * cpu / t:.0f}%; "
                       f"{natoms} atoms, {n} steps, {t:.2f} s, pair {100 * tpair / t:.0f}%, "
