@@ -391,3 +391,14 @@ def test_study_configs_cover_the_reference_study(scenario):
             assert c["Llo"] == 0.0
         else:
             assert c["Lup"] == 0.0 and c["Llo"] == 0.0
+
+
+@pytest.mark.parametrize("cfg", sorted(p.name for p in (EXAMPLES / "sweep").glob("*.toml")))
+def test_every_example_sweep_config_is_valid(cfg):
+    """Each config of examples/sweep passes the sweep's own checks (TOML,
+    [sweep] settings, every case's parameters known to the deck) and
+    names at least one case, none twice: a typo in a config shipped
+    with the package is found here, not when a cluster job starts."""
+    p = sweep.plan(EXAMPLES / "sweep" / cfg)
+    keys = [tuple(sorted(c.items())) for c in p["cases"]]
+    assert keys and len(set(keys)) == len(keys), cfg
