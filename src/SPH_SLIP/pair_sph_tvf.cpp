@@ -534,9 +534,13 @@ void PairSPHTVF::compute(int eflag, int vflag)
   else gather<3>(nall);
 
   // the vectorised force loop of the staged density (bit-identical to
-  // eval<K, NEWTON, DIM, 0>); a step with a pair virial or energy tally
-  // takes the scalar loop
-  const int simd_force = staged && simd_variant != SPHSimd::SCALAR && !evflag;
+  // eval<K, NEWTON, DIM, 0> with ordered sums); a step with a per-pair
+  // virial tally takes the scalar loop. Not an energy tally: this style has
+  // no pair energy, and LAMMPS requests one on every thermo and dump step
+  // (its thermo_pe), which made the output settings change which loop ran
+  // and so, with lane sums, a trajectory's round-off. The fdotr virial
+  // (newton on) is computed from the forces after either loop.
+  const int simd_force = staged && simd_variant != SPHSimd::SCALAR && !vflag_either;
   if (simd_force) {
     SPHSimd::Args args;
     simd_args(args);

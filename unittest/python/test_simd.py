@@ -295,3 +295,98 @@ def test_keyword_takes_precedence_over_the_environment(tmp_path):
     with _env(SPH_SLIP_SIMD=BEST):
         out = run_lmp(BOX, tmp_path, {"simd": "scalar", "nsteps": 10})
     assert "Pair sph/tvf: pair kernel scalar (1 double per vector, chosen by the simd keyword)" in out
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_output_does_not_change_a_lane_sum_run(tmp_path, variant):
+    """The flagship deck with lane sums, with and without a dump every 50
+    steps: the same trajectory, bit for bit. LAMMPS requests an energy tally
+    on every thermo and dump step; the force loop used to fall back to the
+    scalar kernel on such steps, whose sums differ from the lanes' in the
+    last bits, so the output settings changed the run (measured before the
+    fix: traj.dat differed from the first thermo step on). A per-pair virial
+    still takes the scalar loop (not the case here: newton on, fdotr)."""
+    runs = {}
+    for dump in (0, 50):
+        wd = tmp_path / f"dump{dump}"
+        run_variant(variant, FLAGSHIP, wd, dict(FLAGSHIP_VARS, dump=dump))
+        runs[dump] = (wd / "traj.dat").read_bytes()
+    assert (tmp_path / "dump50" / "flow.dump").stat().st_size > 0
+    assert runs[0] == runs[50]
+
+
+VIRIAL_DECK = """\
+# a 2D periodic box, 24 x 24, with a shear wave and random displacements:
+# the pair virial through compute pressure (newton on: LAMMPS' fdotr sum of
+# the forces) and, with peratom yes, through compute stress/atom
+variable        dx equal 1.0/24
+units           lj
+dimension       2
+atom_style      sph
+boundary        p p p
+newton          on
+comm_modify     vel yes
+lattice         sq $(1.0/v_dx^2) origin 0.5 0.5 0.0
+region          box block 0 1 0 1 $(-0.5*v_dx) $(0.5*v_dx) units box
+create_box      1 box
+create_atoms    1 box
+mass            1 $(v_dx^2)
+variable        ux atom 0.1*sin(2*PI*y)
+velocity        all set v_ux 0.0 0.0 units box
+set             group all sph/rho 1.0
+displace_atoms  all random 0.2 0.2 0.0 4711 units lattice
+pair_style      sph/tvf $(3*v_dx) c 10.0 rho0 1.0
+pair_coeff      * * 0.05
+neighbor        $(0.3*v_dx) bin
+fix             tvf all sph/tvf reset 10
+fix             2d all enforce2d
+compute         p all pressure NULL virial
+if "${peratom} == yes" then &
+  "compute s all stress/atom NULL virial" &
+  "compute ssum all reduce sum c_s[1] c_s[2] c_s[4]" &
+  "thermo_style custom step c_p[1] c_p[2] c_p[4] c_ssum[1] c_ssum[2] c_ssum[3]" &
+else "thermo_style custom step c_p[1] c_p[2] c_p[4]"
+thermo_modify   format float %.17g norm no
+thermo          25
+run             200
+"""
+
+
+def _thermo_rows(log_text):
+    rows = []
+    for block in log_text.split("Step ")[1:]:
+        for line in block.split("Loop time")[0].splitlines()[1:]:
+            v = line.split()
+            if v and v[0].isdigit():
+                rows.append([float(x) for x in v])
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_pair_virial_on_the_vector_path(tmp_path, variant):
+    """The pressure's virial with the vector force loop (thermo steps no
+    longer fall back to the scalar loop; newton on: the fdotr sum of the
+    forces) equals the scalar kernel's, bit for bit with simd/sum ordered
+    (the forces are), to 1e-9 with lane sums; and a per-atom virial (compute
+    stress/atom, which takes the scalar loop's per-pair tally) sums to the
+    same global virial, -sum(s)/V = P, to 1e-10 relative of its size."""
+    deck = tmp_path / "in.virial"
+    deck.write_text(VIRIAL_DECK)
+    ref = None
+    for kernel, sum_ in (("scalar", "lanes"), (variant, "ordered"), (variant, "lanes")):
+        wd = tmp_path / f"{kernel}-{sum_}"
+        run_variant(kernel, deck, wd, {"peratom": "no"}, sum=sum_)
+        rows = _thermo_rows((wd / "log.lammps").read_text())
+        assert rows.shape == (9, 4) and np.abs(rows[1:, 1:]).min() > 0    # a virial to compare
+        if ref is None:
+            ref = rows
+        elif sum_ == "ordered":
+            assert np.array_equal(rows, ref)
+        else:
+            assert np.abs(rows - ref).max() <= RTOL * np.abs(ref).max()
+    wd = tmp_path / "peratom"
+    run_variant(variant, deck, wd, {"peratom": "yes"})
+    rows = _thermo_rows((wd / "log.lammps").read_text())
+    area = 1.0                       # the unit box (2D: LAMMPS' volume is the area)
+    p, s = rows[:, 1:4], -rows[:, 4:7] / area
+    assert np.abs(p - s).max() <= 1e-10 * np.abs(p).max(), (p, s)
