@@ -57,6 +57,21 @@ def _summary(res):
             f"{res['steps']} steps in {res['wall_time']:.0f} s")
 
 
+# the parameters every table shows; the others a sweep sets (slip_opts,
+# dtfrac, ...) follow in the order they first appear
+TABLE_KEYS = ("beta", "Re", "Lup", "Llo", "Le", "X0", "Y0", "theta0", "res", "tend")
+
+
+def table_keys(results):
+    """The parameter columns of `table` for these results: TABLE_KEYS, then
+    every other parameter a case set, so that cases differing only in it
+    are told apart."""
+    keys = list(TABLE_KEYS)
+    for res in results:
+        keys += [k for k in res.get("params", {}) if k not in keys]
+    return keys
+
+
 # the CSV columns of `table --csv` after the parameters: from result.json
 # (stop, t_end, cpu_hours), from its classification, then the health summary
 # and the fluid's rms density deviation (percent) at its largest density finding
@@ -73,7 +88,7 @@ def _table_csv(path, results, keys, health_summary):
     from .runner import density_rms
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(keys + CSV_RESULT)
+        w.writerow(list(keys) + list(CSV_RESULT))
         for res in results:
             p, c = res["params"], res["classification"] or {}
 
@@ -231,20 +246,22 @@ def main(argv=None):
         return 0
     if a.cmd == "table":
         from .sweep import collect
-        keys = ("beta", "Re", "Lup", "Llo", "Le", "X0", "Y0", "theta0", "res", "tend")
         from .runner import health_summary
+        results = collect(a.outdir)
+        keys = table_keys(results)
         print("# " + " ".join(keys) + " motion period y_eq wall_time health")
-        for res in collect(a.outdir):
+        for res in results:
             p, c = res["params"], res["classification"]
             if c is None:       # too short to classify (a short tend or the wall-time limit)
                 c = dict(motion=res.get("stop", "-"), period="-", y_eq=math.nan)
-            vals = [str(p.get(k, "-")) for k in keys]
+            # one word per value: a deck string such as "navier traction" joined by _
+            vals = [str(p.get(k, "-")).replace(" ", "_") for k in keys]
             # results written before the health check have no "health" entry
             health = health_summary(res["health"]) if "health" in res else "-"
             print(" ".join(vals), c["motion"], c["period"], f"{c['y_eq']:.4f}",
                   f"{res['wall_time']:.1f}", health)
         if a.csv:
-            _table_csv(a.csv, collect(a.outdir), keys, health_summary)
+            _table_csv(a.csv, results, keys, health_summary)
         return 0
     if a.cmd == "plot":
         from . import plots

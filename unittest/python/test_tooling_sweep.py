@@ -402,3 +402,31 @@ def test_every_example_sweep_config_is_valid(cfg):
     p = sweep.plan(EXAMPLES / "sweep" / cfg)
     keys = [tuple(sorted(c.items())) for c in p["cases"]]
     assert keys and len(set(keys)) == len(keys), cfg
+
+
+def test_table_shows_every_parameter_a_case_sets(tmp_path):
+    """`table` and `table --csv` add the parameters beyond the usual ones
+    (here slip_opts, a deck string with a space) as columns, so that cases
+    differing only in them are told apart; the text table keeps one word per
+    value."""
+    root = tmp_path / "runs"
+    for i, form in enumerate(("navier gradient", "navier traction")):
+        d = root / f"case{i}"
+        d.mkdir(parents=True)
+        d.joinpath("result.json").write_text(json.dumps(
+            {"params": {"beta": 1.4, "Le": 0.1, "slip_opts": form}, "status": "done", "stop": "time_limit",
+             "time": 40.0, "wall_time": 10.0, "nprocs": 1, "health": [],
+             "classification": {"motion": "standing", "period": None, "y_eq": 0.01}}))
+    env = {k: v for k, v in os.environ.items() if not k.startswith(runner._MPI_ENV_PREFIXES)}
+    csv_path = tmp_path / "t.csv"
+    r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(root), "--csv", str(csv_path)],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    head, *rows = r.stdout.splitlines()
+    assert head.split()[1:12] == ["beta", "Re", "Lup", "Llo", "Le", "X0", "Y0", "theta0", "res", "tend",
+                                  "slip_opts"]
+    assert [row.split()[10] for row in rows] == ["navier_gradient", "navier_traction"]
+    assert len({len(row.split()) for row in rows}) == 1
+    with open(csv_path, newline="") as f:
+        got = [row["slip_opts"] for row in csv.DictReader(f)]
+    assert got == ["navier gradient", "navier traction"]
