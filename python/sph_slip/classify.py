@@ -34,8 +34,12 @@ Decision rules and thresholds (all keyword arguments of :func:`classify`):
      |theta| < pi/4 (major axis about the flow), ``standing`` otherwise
      (minor axis about the flow); the period is the mean interval between
      upward crossings of the mean theta (None/inf if fewer than two);
-   - otherwise ``inclined`` (off the centreline, no rotation, no wall
-     contact; theta_mean reports its tilt, usually small and negative).
+   - off the centreline: ``inclined`` when the angle is fixed (the folded
+     theta's amplitude at most ``angle_fixed_tol``, 0.1 rad; theta_mean
+     reports the tilt, usually small and negative), else ``oscillating``:
+     an off-centre swing that none of METHOD.md's six types describes (a
+     transient that has not settled in the window, or a state of its own;
+     the period as for lying and standing).
 
 Equilibrium position ``y_eq``: time average (trapezoidal) of Y/d over the tail.
 """
@@ -47,9 +51,12 @@ import numpy as np
 _trapz = getattr(np, "trapezoid", None) or np.trapz
 
 MOTION_TYPES = ("lying", "standing", "tumbling", "leaning", "rolling", "inclined")
+# what the classifier may also say: an off-centre swing (not a METHOD.md type)
+OTHER_TYPES = ("oscillating",)
+ALL_TYPES = MOTION_TYPES + OTHER_TYPES
 
 DEFAULTS = dict(tail=0.5, gap_contact=0.05, turn_angle=math.pi, contact_most=0.5,
-                drift_min=0.2, drift_sign_fraction=0.9, y_centre_tol=0.05)
+                drift_min=0.2, drift_sign_fraction=0.9, y_centre_tol=0.05, angle_fixed_tol=0.1)
 
 
 @dataclass
@@ -148,15 +155,18 @@ def classify(t, y, theta, omega, gap_lower, gap_upper, repulsion=None, **kw):
         th_amp = float(np.ptp(folded) / 2)
         if cfrac >= p["contact_most"]:
             motion, period, resolved = "leaning", math.inf, True
-        elif abs(y_eq) < p["y_centre_tol"]:
-            motion = "lying" if abs(th_mean) < math.pi / 4 else "standing"
+        elif abs(y_eq) >= p["y_centre_tol"] and th_amp <= p["angle_fixed_tol"]:
+            motion, period, resolved = "inclined", math.inf, True
+        else:
+            if abs(y_eq) < p["y_centre_tol"]:
+                motion = "lying" if abs(th_mean) < math.pi / 4 else "standing"
+            else:
+                motion = "oscillating"
             up = _crossing_times(t, folded, _time_mean(t, folded))
             if len(up) >= 2:
                 period, resolved = float(np.mean(np.diff(up))), True
             else:
                 period, resolved = math.inf, False
-        else:
-            motion, period, resolved = "inclined", math.inf, True
 
     return Classification(motion=motion, period=period, period_resolved=resolved, y_eq=y_eq,
                           y_amplitude=y_amp, theta_mean=th_mean, theta_amplitude=th_amp,

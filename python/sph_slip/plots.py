@@ -22,10 +22,10 @@ from matplotlib.patches import Ellipse
 
 from . import analysis, runner
 from .analytic import poiseuille_slip
-from .classify import MOTION_TYPES, load_traj
+from .classify import ALL_TYPES, load_traj
 
 MARKERS = dict(lying="o", standing="s", tumbling="^", leaning="D", rolling="v",
-               inclined="P", unknown="x")
+               inclined="P", oscillating="*", unknown="x")
 
 
 def _figure(nrows=1, ncols=1, size=(6.0, 4.0), **kw):
@@ -278,7 +278,7 @@ def _results(sweep_dir):
 
 def _motion(res):
     m = (res.get("classification") or {}).get("motion")
-    return m if m in MOTION_TYPES else "unknown"
+    return m if m in ALL_TYPES else "unknown"
 
 
 def phase_diagram_figure(sweep_dir, x="Lup", y="beta", out="phase.png"):
@@ -292,7 +292,7 @@ def phase_diagram_figure(sweep_dir, x="Lup", y="beta", out="phase.png"):
             pts.setdefault(_motion(res), []).append((xv, yv))
     fig, ax = _figure()
     ax = ax[0, 0]
-    for m in MOTION_TYPES + ("unknown",):
+    for m in ALL_TYPES + ("unknown",):
         if m in pts:
             a = np.array(pts[m], float)
             ax.plot(a[:, 0], a[:, 1], MARKERS[m], ms=8, mfc="none", mew=1.5, ls="", label=m)

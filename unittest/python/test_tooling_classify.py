@@ -91,6 +91,21 @@ def test_inclined():
     assert math.isinf(c.period)
 
 
+def test_off_centre_swing_is_not_inclined():
+    """Off the centreline, no rotation, no contact, but theta swinging by 60
+    deg (period 10) about 1 rad: not METHOD.md's inclined (a fixed angle),
+    so 'oscillating', with the swing's period; the same body swinging by
+    0.1 rad (the tolerance) is inclined, by 0.11 rad oscillating."""
+    c = classify(**series(0.1 + 0.1 * np.sin(2 * math.pi * T / 10),
+                          1.0 + math.radians(60) * np.sin(2 * math.pi * T / 10)))
+    assert c.motion == "oscillating"
+    assert c.period == pytest.approx(10.0, rel=1e-2) and c.period_resolved
+    assert c.theta_amplitude == pytest.approx(math.radians(60), rel=1e-3)
+    for amp, motion in ((0.0999, "inclined"), (0.11, "oscillating")):
+        c = classify(**series(0.2, -0.1 + amp * np.sin(2 * math.pi * T / 10)))
+        assert c.motion == motion, (amp, c.motion)
+
+
 def test_boundary_slow_tumbling_vs_inclined():
     """Slow tumbling with a period (pi/0.02 ~ 157) far longer than the 20-unit
     window: less than a turn, but Omega keeps one sign and theta drifts by
