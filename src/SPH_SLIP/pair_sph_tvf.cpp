@@ -539,7 +539,9 @@ void PairSPHTVF::compute(int eflag, int vflag)
   // no pair energy, and LAMMPS requests one on every thermo and dump step
   // (its thermo_pe), which made the output settings change which loop ran
   // and so, with lane sums, a trajectory's round-off. The fdotr virial
-  // (newton on) is computed from the forces after either loop.
+  // (newton on) is computed from the forces after either loop; with newton
+  // off LAMMPS asks for the per-pair tally on every thermo and dump step
+  // (its thermo_press), so there the output still selects the scalar loop.
   const int simd_force = staged && simd_variant != SPHSimd::SCALAR && !vflag_either;
   if (simd_force) {
     SPHSimd::Args args;

@@ -324,7 +324,7 @@ units           lj
 dimension       2
 atom_style      sph
 boundary        p p p
-newton          on
+newton          ${newton}
 comm_modify     vel yes
 lattice         sq $(1.0/v_dx^2) origin 0.5 0.5 0.0
 region          box block 0 1 0 1 $(-0.5*v_dx) $(0.5*v_dx) units box
@@ -364,18 +364,32 @@ def _thermo_rows(log_text):
 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_pair_virial_on_the_vector_path(tmp_path, variant):
-    """The pressure's virial with the vector force loop (thermo steps no
-    longer fall back to the scalar loop; newton on: the fdotr sum of the
-    forces) equals the scalar kernel's, bit for bit with simd/sum ordered
-    (the forces are), to 1e-9 with lane sums; and a per-atom virial (compute
-    stress/atom, which takes the scalar loop's per-pair tally) sums to the
-    same global virial, -sum(s)/V = P, to 1e-10 relative of its size."""
+    """The pressure's virial on thermo steps, which the vector force loop
+    computes since it no longer hands energy requests to the scalar loop
+    (newton on: LAMMPS' fdotr sum of the forces; with newton off LAMMPS
+    asks for the pair's per-pair tally, and the scalar loop still runs on
+    such steps), equals the scalar kernel's: bit for bit with simd/sum
+    ordered (the forces are), to 1e-9 with lane sums, with newton on and
+    off; and a per-atom virial (compute stress/atom, the scalar loop's
+    per-pair tally) sums to the same global virial, -sum(s)/area = P, to
+    1e-10 relative of its size."""
     deck = tmp_path / "in.virial"
     deck.write_text(VIRIAL_DECK)
+    for newton in ("on", "off"):
+        _virial_runs(tmp_path / newton, deck, variant, newton)
+    wd = tmp_path / "peratom"
+    run_variant(variant, deck, wd, {"peratom": "yes", "newton": "on"})
+    rows = _thermo_rows((wd / "log.lammps").read_text())
+    area = 1.0                       # the unit box (2D: LAMMPS' volume is the area)
+    p, s = rows[:, 1:4], -rows[:, 4:7] / area
+    assert np.abs(p - s).max() <= 1e-10 * np.abs(p).max(), (p, s)
+
+
+def _virial_runs(root, deck, variant, newton):
     ref = None
     for kernel, sum_ in (("scalar", "lanes"), (variant, "ordered"), (variant, "lanes")):
-        wd = tmp_path / f"{kernel}-{sum_}"
-        run_variant(kernel, deck, wd, {"peratom": "no"}, sum=sum_)
+        wd = root / f"{kernel}-{sum_}"
+        run_variant(kernel, deck, wd, {"peratom": "no", "newton": newton}, sum=sum_)
         rows = _thermo_rows((wd / "log.lammps").read_text())
         assert rows.shape == (9, 4) and np.abs(rows[1:, 1:]).min() > 0    # a virial to compare
         if ref is None:
@@ -384,9 +398,3 @@ def test_pair_virial_on_the_vector_path(tmp_path, variant):
             assert np.array_equal(rows, ref)
         else:
             assert np.abs(rows - ref).max() <= RTOL * np.abs(ref).max()
-    wd = tmp_path / "peratom"
-    run_variant(variant, deck, wd, {"peratom": "yes"})
-    rows = _thermo_rows((wd / "log.lammps").read_text())
-    area = 1.0                       # the unit box (2D: LAMMPS' volume is the area)
-    p, s = rows[:, 1:4], -rows[:, 4:7] / area
-    assert np.abs(p - s).max() <= 1e-10 * np.abs(p).max(), (p, s)

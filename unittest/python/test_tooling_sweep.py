@@ -12,6 +12,7 @@ import pytest
 
 from conftest import EXAMPLES
 from sph_slip import runner, sweep
+from sph_slip.classify import ALL_TYPES
 
 CONFIG = """
 [sweep]
@@ -86,8 +87,7 @@ def test_tiny_sweep_end_to_end_and_resume(tmp_path):
         assert isinstance(r["lammps_version"], int) and r["lammps_version"] > 20000000
         assert r["code_version"] and r["code_version"] != "unknown"
         assert r["time"] == pytest.approx(0.2, abs=0.01)
-        assert r["classification"]["motion"] in ("lying", "standing", "tumbling", "leaning",
-                                                 "rolling", "inclined")
+        assert r["classification"]["motion"] in ALL_TYPES
         d = out / r["case"]
         assert (d / "log.lammps").is_file() and (d / "traj.dat").is_file()
         assert not list(d.glob(".*tmp*"))           # no temporary file left behind

@@ -15,6 +15,7 @@ from sph_slip import analysis, cli, levels, runner, sweep
 
 
 from conftest import one_line_error, run_cli  # noqa: E402
+from sph_slip.classify import ALL_TYPES
 
 
 # -- level resolution: a second call is harmless ----------------------------
@@ -233,8 +234,7 @@ def test_run_wall_limit_ends_cleanly(tmp_path):
     assert res["status"] == "done" and res["stop"] == runner.WALL_STOP
     assert res["wall_limit"] == 3 and 3.0 <= res["wall_time"] < 30.0
     assert 0.0 < res["time"] < 100.0
-    assert res["classification"]["motion"] in ("lying", "standing", "tumbling", "leaning",
-                                               "rolling", "inclined")
+    assert res["classification"]["motion"] in ALL_TYPES
     assert "Wall time limit reached" in (tmp_path / "c" / "log.lammps").read_text()
     assert json.loads(r.stdout.splitlines()[0])["stop"] == runner.WALL_STOP
     assert not (tmp_path / "c" / "failed.json").exists()
