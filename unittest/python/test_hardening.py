@@ -3,12 +3,16 @@ nonsense now stops with an ERROR that names the style, the fix and the value;
 a legitimate input that was refused (a body across a periodic boundary) runs.
 Real LAMMPS through the Python module."""
 
+import pathlib
+
 import numpy as np
 import pytest
 
 from conftest import EXAMPLES, ROOT, expect_error, run_lmp
 from sph_slip import launch, runner
 from test_slip_errors import SETUP
+
+DECKS = pathlib.Path(__file__).resolve().parent / "decks"
 
 WALL = "fix w wall sph/slip plane 0 -0.5 0 0 1 0"
 # a body band cut out of the fluid: an ellipse 0.15 x 0.1 at (0.25, 0.2),
@@ -286,17 +290,7 @@ FIELD_DECK = """\
 # pressure field in the initial density (|rho/rho0 - 1| up to 0.5%), the
 # health check every 10 steps at a limit inside that range
 variable        dx equal 1.0/30
-units           lj
-dimension       2
-atom_style      sph
-boundary        p p p
-newton          on
-comm_modify     vel yes
-lattice         sq $(1.0/v_dx^2) origin 0.5 0.5 0.0
-region          box block 0 1 0 1 $(-0.5*v_dx) $(0.5*v_dx) units box
-create_box      1 box
-create_atoms    1 box
-mass            1 $(v_dx^2)
+include         ${box}
 variable        ux atom -cos(2*PI*x)*sin(2*PI*y)
 variable        uy atom  sin(2*PI*x)*cos(2*PI*y)
 variable        rho_init atom 1.0-0.25*(cos(4*PI*x)+cos(4*PI*y))/100.0
@@ -330,7 +324,7 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
     limit = 2.0e-3
     deck = tmp_path / "in.field"
     deck.write_text(FIELD_DECK)
-    out = run_lmp(deck, tmp_path, {"limit": limit}, np=np_)
+    out = run_lmp(deck, tmp_path, {"limit": limit, "box": DECKS / "unit_box_2d.lmp"}, np=np_)
     rows = {}
     log = (tmp_path / "log.lammps").read_text()
     for block in log.split("Step ")[1:]:

@@ -26,6 +26,7 @@ from sph_slip.machine import cpu_flags
 
 DECKS = pathlib.Path(__file__).resolve().parent / "decks"
 BOX = DECKS / "in.simd_box"
+BOX2D = DECKS / "unit_box_2d.lmp"       # the periodic unit box of the small inline decks
 CHANNEL_DECK = DECKS / "in.simd_channel"
 CHANNEL = EXAMPLES / "common" / "channel.lmp"
 FLAGSHIP = EXAMPLES / "ellipse" / "in.ellipse"
@@ -320,17 +321,7 @@ VIRIAL_DECK = """\
 # the pair virial through compute pressure (newton on: LAMMPS' fdotr sum of
 # the forces) and, with peratom yes, through compute stress/atom
 variable        dx equal 1.0/24
-units           lj
-dimension       2
-atom_style      sph
-boundary        p p p
-newton          ${newton}
-comm_modify     vel yes
-lattice         sq $(1.0/v_dx^2) origin 0.5 0.5 0.0
-region          box block 0 1 0 1 $(-0.5*v_dx) $(0.5*v_dx) units box
-create_box      1 box
-create_atoms    1 box
-mass            1 $(v_dx^2)
+include         ${box}
 variable        ux atom 0.1*sin(2*PI*y)
 velocity        all set v_ux 0.0 0.0 units box
 set             group all sph/rho 1.0
@@ -378,7 +369,7 @@ def test_pair_virial_on_the_vector_path(tmp_path, variant):
     for newton in ("on", "off"):
         _virial_runs(tmp_path / newton, deck, variant, newton)
     wd = tmp_path / "peratom"
-    run_variant(variant, deck, wd, {"peratom": "yes", "newton": "on"})
+    run_variant(variant, deck, wd, {"peratom": "yes", "newton": "on", "box": BOX2D})
     rows = _thermo_rows((wd / "log.lammps").read_text())
     area = 1.0                       # the unit box (2D: LAMMPS' volume is the area)
     p, s = rows[:, 1:4], -rows[:, 4:7] / area
@@ -389,7 +380,7 @@ def _virial_runs(root, deck, variant, newton):
     ref = None
     for kernel, sum_ in (("scalar", "lanes"), (variant, "ordered"), (variant, "lanes")):
         wd = root / f"{kernel}-{sum_}"
-        run_variant(kernel, deck, wd, {"peratom": "no", "newton": newton}, sum=sum_)
+        run_variant(kernel, deck, wd, {"peratom": "no", "newton": newton, "box": BOX2D}, sum=sum_)
         rows = _thermo_rows((wd / "log.lammps").read_text())
         assert rows.shape == (9, 4) and np.abs(rows[1:, 1:]).min() > 0    # a virial to compare
         if ref is None:
