@@ -240,19 +240,13 @@ def period_figure(cases, out="period.png"):
     motion type, the slip lengths and the period. A case without a period
     (leaning, inclined) shows a window as long as the longest period of the
     others."""
-    cases = [pathlib.Path(p) for p in cases]
-    periods = []
-    for p in cases:
-        if not (p / runner.RESULT).is_file():
-            raise ValueError(f"{p}: no {runner.RESULT} (period panels take case directories of "
-                             "the runner)")
-        cl = json.loads((p / runner.RESULT).read_text()).get("classification") or {}
-        if cl.get("period"):
-            periods.append(cl["period"])
-    length = max(periods) if periods else None
+    windows = [period_window(p) for p in cases]
+    periods = [w["T"] for w in windows if w["periodic"]]
+    if periods:    # the cases without a period again, on the longest period
+        windows = [w if w["periodic"] else period_window(p, max(periods))
+                   for p, w in zip(cases, windows)]
     fig, ax = _figure(4, 2, size=(9.0, 9.0), sharex=True)
-    for k, p in enumerate(cases):
-        w = period_window(p, length)
+    for k, w in enumerate(windows):
         slip = ", ".join(f"{n} {w['params'][n]:g}" for n in ("Lup", "Llo", "Le")
                          if isinstance(w["params"].get(n), (int, float)) and w["params"][n])
         lab = f"{k + 1}: {w['motion']}" + (f" ({slip})" if slip else " (no slip)") + \

@@ -429,13 +429,9 @@ def health_summary(findings, rms=False):
     largest finding too: 'density 6.23% (rms 0.31%)'."""
     if not findings:
         return "ok"
-    worst = {}
-    for f in findings:
-        if f["kind"] not in worst or f["value"] > worst[f["kind"]]["value"]:
-            worst[f["kind"]] = f
     unit = {"density": "%"}
     out = []
-    for k, f in worst.items():
+    for k, f in worst_findings(findings).items():
         word = f"{k} {f['value']:.3g}{unit.get(k, '')}"
         if rms and "rms" in f:
             word += f" (rms {f['rms']:.3g}%)"
@@ -443,14 +439,21 @@ def health_summary(findings, rms=False):
     return ", ".join(out)
 
 
+def worst_findings(findings):
+    """{kind: the finding of that kind with the largest value (the first of
+    equal ones)}, in the order the kinds first appear."""
+    worst = {}
+    for f in findings or []:
+        if f["kind"] not in worst or f["value"] > worst[f["kind"]]["value"]:
+            worst[f["kind"]] = f
+    return worst
+
+
 def density_rms(findings):
     """The fluid's rms density deviation (percent) at the largest density
     finding, or None (no finding, or a log from before the field was
     reported)."""
-    dens = [f for f in findings or [] if f["kind"] == "density"]
-    if not dens:
-        return None
-    return max(dens, key=lambda f: f["value"]).get("rms")
+    return worst_findings(findings).get("density", {}).get("rms")
 
 
 def _mpi_comm():
