@@ -77,7 +77,21 @@ def table_keys(results):
 # and the fluid's rms density deviation (percent) at its largest density finding
 CSV_RESULT = ("stop", "t_end", "motion", "period", "y_eq", "y_amplitude", "theta_mean_deg",
               "theta_amplitude_deg", "turns", "min_gap", "contact_fraction", "health",
-              "density_rms_pct", "cpu_hours")
+              "density_rms_pct", "density_where", "density_body_dx", "density_wall_dx", "cpu_hours")
+
+
+def _located_worst_density(res):
+    """The largest density finding of a result, located (runner.locate_findings;
+    results written before the runner located them are located here from the
+    case directory), or {}."""
+    from .runner import locate_findings, worst_findings
+    worst = worst_findings(res.get("health")).get("density")
+    if not worst:
+        return {}
+    if "where" not in worst and res.get("casedir") and res.get("steps"):
+        worst = dict(worst)
+        locate_findings([worst], res["casedir"], res["time"] / res["steps"])
+    return worst
 
 
 def _table_csv(path, results, keys, health_summary):
@@ -97,11 +111,14 @@ def _table_csv(path, results, keys, health_summary):
                 return "" if v is None else f"{v * scale:.6g}"
             health = health_summary(res["health"]) if "health" in res else ""
             rms = density_rms(res.get("health"))
+            worst = _located_worst_density(res)
             w.writerow([p.get(k, "") for k in keys] + [
                 res.get("stop", ""), f"{res.get('time', math.nan):.6g}", c.get("motion", ""),
                 num("period"), num("y_eq"), num("y_amplitude"), num("theta_mean", 180 / math.pi),
                 num("theta_amplitude", 180 / math.pi), num("turns"), num("min_gap"),
                 num("contact_fraction"), health, "" if rms is None else f"{rms:.3g}",
+                worst.get("where", ""), *(f"{worst[k]:.3g}" if k in worst else ""
+                                          for k in ("body_dx", "wall_dx")),
                 f"{res['wall_time'] * res.get('nprocs', 1) / 3600:.4f}"])
 
 

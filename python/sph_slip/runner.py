@@ -423,18 +423,41 @@ def health_findings(logfile):
     return parse_health(logfile.read_text()) if logfile.exists() else []
 
 
+def locate_findings(findings, casedir, dt):
+    """locate.annotate() of the density findings of a case directory (its
+    traj.dat and scene.json; nothing when either is missing or unreadable);
+    returns findings."""
+    from . import locate
+    from .classify import load_traj
+    casedir = pathlib.Path(casedir)
+    try:
+        scene = json.loads((casedir / "scene.json").read_text())
+        traj = load_traj(casedir / "traj.dat")
+    except (OSError, ValueError):
+        return findings
+    if dt > 0 and all(k in scene for k in ("a", "b", "d", "dx", "Lx")):
+        locate.annotate(findings, traj, scene, dt)
+    return findings
+
+
 def health_summary(findings, rms=False):
     """One word per kind for tables: 'ok', or e.g. 'density 6.23%, inside 3'
     (the largest value of each kind); with rms, the density's field at its
-    largest finding too: 'density 6.23% (rms 0.31%)'."""
+    largest finding too, and where its atom lies when the finding has been
+    located (locate_findings): 'density 6.23% (rms 0.31%, in the gap)'."""
     if not findings:
         return "ok"
     unit = {"density": "%"}
     out = []
     for k, f in worst_findings(findings).items():
         word = f"{k} {f['value']:.3g}{unit.get(k, '')}"
+        extra = []
         if rms and "rms" in f:
-            word += f" (rms {f['rms']:.3g}%)"
+            extra.append(f"rms {f['rms']:.3g}%")
+        if rms and "where" in f:
+            extra.append(f"in the {f['where']}" if f["where"] in ("gap", "bulk") else f"at the {f['where']}")
+        if extra:
+            word += f" ({', '.join(extra)})"
         out.append(word)
     return ", ".join(out)
 
@@ -576,6 +599,7 @@ def run_case(params, casedir, deck=DECK, common=COMMON, use_mpi=False, classify_
                 result["classification"] = None
                 result["classification_error"] = repr(e)
             result["health"] = health_findings(log)
+            locate_findings(result["health"], casedir, sim_time / steps if steps else 0.0)
             result["scene_added"] = sorted(record_scene_settings(casedir))
             write_json_atomic(casedir / RESULT, result)
         return result

@@ -368,6 +368,12 @@ def run_sweep(config_path, outdir=None, jobs=None, chunk=None, progress=True, ti
 
 
 def collect(outdir):
-    """All result.json of a sweep directory, as a list of dicts."""
+    """All result.json of a sweep directory, as a list of dicts, each with
+    casedir (its directory; not stored in the file)."""
     import json
-    return [json.loads(p.read_text()) for p in sorted(pathlib.Path(outdir).glob("*/" + runner.RESULT))]
+    out = []
+    for p in sorted(pathlib.Path(outdir).glob("*/" + runner.RESULT)):
+        res = json.loads(p.read_text())
+        res["casedir"] = str(p.parent)
+        out.append(res)
+    return out

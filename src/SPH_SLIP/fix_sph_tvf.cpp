@@ -781,14 +781,20 @@ void FixSPHTVF::post_run()
       utils::logmesg(lmp, "Pair sph/tvf: {} prunings of the neighbour list in this run (the most of one rank; "
                      "cutoff + {:.6g}, neighbor skin {:.6g})\n", most, pair->prune_skin, neighbor->skin);
   }
-  if (check_every <= 0 || !(run_dev_max > check_limit) || !(run_dev_max > run_dev_warned)) return;
+  // what the next run reports starts here: 'run N pre no' has no setup(),
+  // which resets these too (without this, each later segment counted the
+  // earlier prunings again and repeated this run's density peak)
+  if (pair) prunes_at_setup = pair->prune_count;
+  const double dev_max = run_dev_max, dev_warned = run_dev_warned;
+  run_dev_max = run_dev_warned = 0.0;
+  if (check_every <= 0 || !(dev_max > check_limit) || !(dev_max > dev_warned)) return;
   if (comm->me == 0)
     error->warning(FLERR,
                    "Fix sph/tvf {}: step {}: the fluid density deviates {:.4g}% from rho0 at ({:.4g}, "
                    "{:.4g}, {:.4g}), above the check limit of {:.3g}% ({}): the largest deviation "
                    "of this run's checks, not reported before (a warning repeats only when its "
                    "value has doubled; see doc/fix_sph_tvf)",
-                   id, run_dev_step, 100.0 * run_dev_max, run_dev_where[0], run_dev_where[1],
+                   id, run_dev_step, 100.0 * dev_max, run_dev_where[0], run_dev_where[1],
                    run_dev_where[2], 100.0 * check_limit, density_field(run_dev_stats));
 }
 

@@ -285,6 +285,39 @@ def test_the_log_shows_the_largest_density_deviation_of_the_checks(tmp_path, lim
     assert len(extra) == (1 if 100.0 * seen <= 2.0 * first else 0), found
 
 
+def test_the_end_of_run_warning_is_of_that_run(tmp_path):
+    """The end-of-run density warning (above) names the largest deviation of
+    the checks of the run it ends. A deck of several runs (the tooling's
+    steady runs are segments of 'run N pre no post no') repeated an earlier run's peak at
+    the end of every later run before (seven times in a scenario 1 case of
+    24 Dec 2026). Asserted: with the limit of the case above that reports
+    its peak at the end (1.2e-4) and three runs (1500, 300, 300 steps), each
+    such warning's step lies in the run it ends, no finding is repeated,
+    and its value is the largest deviation of that run's checks. The second
+    run has 'pre no' (no setup: the repeat came from there; the third has a
+    setup)."""
+    deck = tmp_path / "in.peak3"
+    deck.write_text(HIDDEN_PEAK_DECK + "run             300 pre no post no\nrun             300\n")
+    out = run_lmp(deck, tmp_path, {"common": EXAMPLES / "common" / "channel.lmp", "limit": 1.2e-4})
+    log = (tmp_path / "log.lammps").read_text()
+    runs = []                     # per run: the check rows and the end-of-run findings
+    for block in log.split("Step ")[1:]:
+        body, _, tail = block.partition("Loop time")
+        rows = [(int(v[0]), float(v[1])) for v in (l.split() for l in body.splitlines()[1:])
+                if len(v) == 2 and v[0].isdigit()]
+        ends = [f for f in runner.parse_health(body) if "not reported before" in f["line"]]
+        runs.append((rows, ends))
+    assert len(runs) == 3
+    found = [f for f in runner.parse_health(out) if f["kind"] == "density"]
+    assert len({(f["step"], f["value"]) for f in found}) == len(found), found
+    for rows, ends in runs:
+        first, last = rows[0][0], rows[-1][0]
+        checks = [dev for step, dev in rows if step % 10 == 0 and step > first]
+        for f in ends:
+            assert first < f["step"] <= last, (f, first, last)
+            assert f["value"] == pytest.approx(100.0 * max(checks), rel=5e-4), (f, max(checks))
+
+
 FIELD_DECK = """\
 # a Taylor-Green vortex in the periodic unit box (30 x 30, c = 10) with its
 # pressure field in the initial density (|rho/rho0 - 1| up to 0.5%), the
@@ -306,7 +339,7 @@ compute         rhoatom all sph/rho/atom
 thermo_style    custom step f_tvf[2] f_tvf[7] f_tvf[9] f_tvf[10]
 thermo_modify   format float %.15g
 thermo          10
-dump            d all custom 200 rho.dump id type c_rhoatom
+dump            d all custom 10 rho.dump id type x y c_rhoatom
 dump_modify     d format float %.17g sort id
 run             200
 """
@@ -320,7 +353,9 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
     told from a compressed field. Asserted against the atoms' densities of a
     dump at the last step (max, rms to 1e-12 relative, the count exactly),
     serially and on 2 ranks (the MPI sums), and every warning's numbers
-    against the thermo row of its step (the 3 significant digits printed)."""
+    against the thermo row of its step (the 3 significant digits printed)
+    and its position against the atom of the largest deviation in the dump
+    of that step."""
     limit = 2.0e-3
     deck = tmp_path / "in.field"
     deck.write_text(FIELD_DECK)
@@ -334,9 +369,11 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
                 rows[int(v[0])] = [float(x) for x in v[1:]]
     lines = (tmp_path / "rho.dump").read_text().splitlines()
     n = int(lines[3])
-    assert int(lines[9 + n + 1]) == 200    # the second frame (the first is step 0)
-    data = np.array([[float(x) for x in l.split()] for l in lines[9 + n + 9:9 + n + 9 + n]])
-    dev = np.abs(data[:, 2] - 1.0)    # every atom is fluid, rho0 = 1
+    frames = {int(lines[k + 1]): np.array([[float(x) for x in l.split()] for l in lines[k + 9:k + 9 + n]])
+              for k in range(0, len(lines), 9 + n)}
+    assert sorted(frames) == list(range(0, 201, 10))
+    data = frames[200]
+    dev = np.abs(data[:, 4] - 1.0)    # every atom is fluid, rho0 = 1
     dmax, nfluid, rms, above = rows[200]
     assert nfluid == len(dev)
     assert dmax == pytest.approx(dev.max(), rel=1e-12)
@@ -351,3 +388,8 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
         dmax, nfluid, rms, above = rows[f["step"]]
         assert (f["above"], f["nfluid"]) == (above, nfluid), f
         assert f["rms"] == pytest.approx(100.0 * rms, rel=5e-3), f
+        # the position it names is the atom's with the largest deviation
+        # (what sph_slip.locate places relative to the body and the walls)
+        atoms = frames[f["step"]]
+        top = atoms[np.argmax(np.abs(atoms[:, 4] - 1.0))]
+        assert f"at ({top[2]:.4g}, {top[3]:.4g}, 0)" in f["line"], (f["line"], top)

@@ -81,6 +81,21 @@ def test_pruned_list_on_two_ranks(tmp_path, variant):
     assert got == ref
 
 
+def test_prunings_are_counted_per_run_also_without_setup(tmp_path):
+    """The end-of-run count of prunings is of that run: a run continued by
+    two 'run 150 pre no post no' segments (the tooling's steady runs), which
+    have no setup, prunes as often in all as one run of the same steps (the
+    same trajectory), so the three counts add up to the single run's. Before
+    24 Dec 2026 each segment counted the earlier prunings again."""
+    seg = tmp_path / "in.segments"
+    seg.write_text(CHANNEL_DECK.read_text() + "run             150 pre no post no\n" * 2)
+    base = {"common": CHANNEL, "skinfac": 1.0}
+    one = [int(n) for n in PRUNINGS.findall(run_lmp(CHANNEL_DECK, tmp_path / "one", dict(base, nsteps=600)))]
+    three = [int(n) for n in PRUNINGS.findall(run_lmp(seg, tmp_path / "three", dict(base, nsteps=300)))]
+    assert len(one) == 1 and len(three) == 3 and min(three) > 0, (one, three)
+    assert sum(three) == one[0], (one, three)
+
+
 def test_prune_auto_only_with_a_skin_that_pays(tmp_path):
     """auto prunes to 0.1 cutoff only when the neighbor skin is at least
     0.2 cutoff; an explicit prune skin is taken as given."""

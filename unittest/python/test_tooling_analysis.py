@@ -438,3 +438,45 @@ def test_period_figure_cli(tmp_path, capsys):
     (tmp_path / "empty").mkdir()
     assert cli.main(["plot", "period", str(tmp_path / "empty"), "-o", str(out)]) != 0
     assert "no result.json" in capsys.readouterr().err
+
+
+def test_ellipse_distance_against_exact_and_sampled_distances():
+    """sph_slip.locate.ellipse_distance: exact on the axes (a - |u| and b - |v|
+    inside, the excess outside, -b at the centre), zero on the boundary, and
+    within 1e-9 of the distance to 200 000 boundary points (spacing about
+    1.6e-5 a: error of order its square) elsewhere."""
+    from sph_slip.locate import ellipse_distance
+    a, b = 0.5, 0.25
+    for d in (0.0, 0.013, 0.2):
+        assert ellipse_distance(a + d, 0.0, a, b) == pytest.approx(d, abs=1e-12)
+        assert ellipse_distance(0.0, -(b + d), a, b) == pytest.approx(d, abs=1e-12)
+    assert ellipse_distance(0.0, 0.0, a, b) == pytest.approx(-b, abs=1e-12)
+    assert ellipse_distance(0.0, 0.1, a, b) == pytest.approx(-(b - 0.1), abs=1e-12)
+    phi = np.linspace(0.0, 2 * np.pi, 200_000, endpoint=False)
+    rng = np.random.default_rng(3)
+    for u, v in rng.uniform(-0.8, 0.8, size=(40, 2)):
+        ref = np.min(np.hypot(u - a * np.cos(phi), v - b * np.sin(phi)))
+        ref = -ref if (u / a) ** 2 + (v / b) ** 2 < 1 else ref
+        assert ellipse_distance(u, v, a, b) == pytest.approx(ref, abs=1e-9), (u, v)
+    assert ellipse_distance(a * math.cos(1.0), b * math.sin(1.0), a, b) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_locate_classes_rotation_and_periodic_wrap():
+    """sph_slip.locate.locate: a standing body (theta = pi/2) half a spacing
+    from the upper wall: an atom between it and the wall is in the gap, one
+    beside it at the centreline at the body, one on the lower wall far away
+    at the wall, one mid-way across the channel far away in the bulk; the
+    distance is taken across the periodic boundary in x."""
+    from sph_slip.locate import locate
+    scene = dict(a=0.5, b=0.25, d=0.55, dx=0.05, Lx=5.0)
+    body = (0.05, 0.0, math.pi / 2)          # centre near x = 0; top at y = 0.5
+    gap = locate(0.05, 0.525, body, scene)
+    assert gap["where"] == "gap"
+    assert gap["body_dx"] == pytest.approx(0.5, abs=1e-9) and gap["wall_dx"] == pytest.approx(0.5, abs=1e-9)
+    # beside the body, across x = 0 (Lx = 5): 1 dx left of its side at x = 0.05 - b
+    side = locate(5.0 + 0.05 - 0.25 - 0.05, 0.0, body, scene)
+    assert side["where"] == "body" and side["body_dx"] == pytest.approx(1.0, abs=1e-9)
+    wall = locate(2.5, -0.53, body, scene)
+    assert wall["where"] == "wall" and wall["wall_dx"] == pytest.approx(0.4, abs=1e-9)
+    bulk = locate(2.5, 0.0, body, scene)
+    assert bulk["where"] == "bulk" and bulk["body_dx"] > 30

@@ -183,6 +183,29 @@ def test_health_findings_reach_result_and_table(tmp_path):
     assert 0.0 < worst["rms"] < worst["value"] and 0 < worst["above"] < worst["nfluid"]
     assert float(got["1.1"]["density_rms_pct"]) == worst["rms"]
     assert got["1.4"]["density_rms_pct"] == ""
+    # where each density finding's atom lies (sph_slip.locate): the position
+    # of the warning, a fluid atom (outside the body by more than the half
+    # spacing of fix sph/tvf's 'inside' check would flag, inside the walls),
+    # its body distance as a dense sampling of the boundary at the body's
+    # state of traj.dat gives it (to the 4 digits the warning prints)
+    scene = json.loads((runs / "tight" / "scene.json").read_text())
+    traj = np.loadtxt(runs / "tight" / "traj.dat", ndmin=2)
+    dt = tight["time"] / tight["steps"]
+    phi = np.linspace(0.0, 2 * np.pi, 20000, endpoint=False)
+    for f in dens:
+        assert f"at ({f['at'][0]:.4g}, {f['at'][1]:.4g}, 0)" in f["line"]
+        assert f["body_dx"] > -0.5 and f["wall_dx"] > 0.0, f
+        t = f["step"] * dt
+        X, Y, th = (np.interp(t, traj[:, 0], traj[:, k]) for k in (1, 2, 3))
+        rx = (f["at"][0] - X * scene["d"] + scene["Lx"] / 2) % scene["Lx"] - scene["Lx"] / 2
+        ry = f["at"][1] - Y * scene["d"]
+        px = scene["a"] * np.cos(phi) * np.cos(th) - scene["b"] * np.sin(phi) * np.sin(th)
+        py = scene["a"] * np.cos(phi) * np.sin(th) + scene["b"] * np.sin(phi) * np.cos(th)
+        assert abs(f["body_dx"]) == pytest.approx(np.min(np.hypot(rx - px, ry - py)) / scene["dx"], abs=1e-3)
+        assert f["wall_dx"] == pytest.approx((scene["d"] - abs(f["at"][1])) / scene["dx"], abs=1e-9)
+    assert got["1.1"]["density_where"] == worst["where"]
+    assert float(got["1.1"]["density_body_dx"]) == pytest.approx(worst["body_dx"], rel=1e-2)
+    assert got["1.4"]["density_where"] == ""
 
 
 def test_failed_case_recorded_and_retried(tmp_path):
