@@ -12,18 +12,19 @@ does not change that. :func:`annotate` adds to each density finding
 * ``body_dx``: its signed distance from the ellipse's surface (negative
   inside), at the body's X, Y, theta of traj.dat at that step;
 * ``wall_dx``: its distance from the nearer wall plane (y = +-d);
-* ``where``: ``gap`` within NEAR spacings of both the body and a wall,
-  ``body`` or ``wall`` within NEAR of one of them only, else ``bulk``.
+* ``where``: ``gap`` within NEAR of both the body and a wall, ``body`` or
+  ``wall`` within NEAR of one of them only, else ``bulk``.
 
-NEAR = 2 spacings: two thirds of the kernel's support (3 dx), so that a
-``gap`` atom's kernel reaches both surfaces.
+NEAR is two thirds of the kernel's cutoff radius (scene.json's rc; 3 dx if
+it has none): 2 spacings for the scenes' kernels, so that a ``gap`` atom's
+kernel reaches both surfaces.
 """
 import math
 import re
 
 import numpy as np
 
-NEAR = 2.0
+NEAR_OF_RC = 2.0 / 3.0
 _AT = re.compile(r"deviates [0-9.eE+-]+% from rho0 at \(([0-9.eE+-]+), ([0-9.eE+-]+)")
 _NPHI = 4096
 
@@ -53,7 +54,7 @@ def ellipse_distance(u, v, a, b):
 def locate(x, y, body, scene):
     """dict(body_dx, wall_dx, where) of a fluid atom at (x, y) with the body
     at body = (X, Y, theta) in box units (X, Y of the centre) and scene the
-    case's scene.json (a, b, d, dx, Lx; walls at y = +-d, periodic in x)."""
+    case's scene.json (a, b, d, dx, Lx, rc; walls at y = +-d, periodic in x)."""
     a, b, d, dx, lx = (float(scene[k]) for k in ("a", "b", "d", "dx", "Lx"))
     X, Y, th = body
     ddx = (x - X + 0.5 * lx) % lx - 0.5 * lx
@@ -62,7 +63,8 @@ def locate(x, y, body, scene):
     u, v = c * ddx + s * ddy, -s * ddx + c * ddy
     body_dx = ellipse_distance(u, v, a, b) / dx
     wall_dx = (d - abs(y)) / dx
-    near_body, near_wall = body_dx < NEAR, wall_dx < NEAR
+    near = NEAR_OF_RC * float(scene.get("rc", 3.0 * dx)) / dx
+    near_body, near_wall = body_dx < near, wall_dx < near
     where = "gap" if near_body and near_wall else "body" if near_body else \
         "wall" if near_wall else "bulk"
     return dict(body_dx=body_dx, wall_dx=wall_dx, where=where)

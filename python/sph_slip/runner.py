@@ -436,7 +436,12 @@ def locate_findings(findings, casedir, dt):
     except (OSError, ValueError):
         return findings
     if dt > 0 and all(k in scene for k in ("a", "b", "d", "dx", "Lx")):
-        locate.annotate(findings, traj, scene, dt)
+        try:
+            locate.annotate(findings, traj, scene, dt)
+        except Exception as e:  # noqa: BLE001 - a finished case stays finished
+            for f in findings:
+                if f.get("kind") == "density":
+                    f["locate_error"] = repr(e)
     return findings
 
 

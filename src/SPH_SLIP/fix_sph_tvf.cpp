@@ -781,12 +781,14 @@ void FixSPHTVF::post_run()
       utils::logmesg(lmp, "Pair sph/tvf: {} prunings of the neighbour list in this run (the most of one rank; "
                      "cutoff + {:.6g}, neighbor skin {:.6g})\n", most, pair->prune_skin, neighbor->skin);
   }
-  // what the next run reports starts here: 'run N pre no' has no setup(),
-  // which resets these too (without this, each later segment counted the
-  // earlier prunings again and repeated this run's density peak)
+  // 'run N pre no' continues this run without setup(), which resets these:
+  // its count starts here, and its end reports a peak above every one
+  // reported so far (before, each such segment counted the earlier prunings
+  // again and repeated this run's density peak)
   if (pair) prunes_at_setup = pair->prune_count;
   const double dev_max = run_dev_max, dev_warned = run_dev_warned;
-  run_dev_max = run_dev_warned = 0.0;
+  run_dev_max = 0.0;
+  run_dev_warned = MAX(dev_warned, dev_max);
   if (check_every <= 0 || !(dev_max > check_limit) || !(dev_max > dev_warned)) return;
   if (comm->me == 0)
     error->warning(FLERR,

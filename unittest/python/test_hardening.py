@@ -287,22 +287,25 @@ def test_the_log_shows_the_largest_density_deviation_of_the_checks(tmp_path, lim
 
 def test_the_end_of_run_warning_is_of_that_run(tmp_path):
     """The end-of-run density warning (above) names the largest deviation of
-    the checks of the run it ends. A deck of several runs (the tooling's
-    steady runs are segments of 'run N pre no post no') repeated an earlier run's peak at
-    the end of every later run before (seven times in a scenario 1 case of
-    24 Dec 2026). Asserted: with the limit of the case above that reports
-    its peak at the end (1.2e-4) and three runs (1500, 300, 300 steps), each
-    such warning's step lies in the run it ends, no finding is repeated,
-    and its value is the largest deviation of that run's checks. The second
-    run has 'pre no' (no setup: the repeat came from there; the third has a
-    setup)."""
+    the checks of the run it ends, if no warning of that run showed it. A
+    'run N pre no' continues the run before it without a setup (the
+    tooling's steady runs are such segments): it reports only a peak above
+    every one reported since the last setup, as one long run would. Before
+    24 Dec 2026 each such segment repeated the last run's peak (a scenario 1
+    case had its 6.06% seven times). Runs of 1500, 300 (pre no) and 300
+    steps at limit 7e-5: run 1 ends with its hidden peak (0.0135%), run 2's
+    own peak (0.0083%, measured) is above the limit but below that and is
+    not reported, run 3 (a setup: a new run) ends with its own peak. No
+    finding is repeated; each end-of-run warning lies in its run and equals
+    the largest deviation of that run's checks."""
+    limit = 7.0e-5
     deck = tmp_path / "in.peak3"
     deck.write_text(HIDDEN_PEAK_DECK + "run             300 pre no post no\nrun             300\n")
-    out = run_lmp(deck, tmp_path, {"common": EXAMPLES / "common" / "channel.lmp", "limit": 1.2e-4})
+    out = run_lmp(deck, tmp_path, {"common": EXAMPLES / "common" / "channel.lmp", "limit": limit})
     log = (tmp_path / "log.lammps").read_text()
     runs = []                     # per run: the check rows and the end-of-run findings
     for block in log.split("Step ")[1:]:
-        body, _, tail = block.partition("Loop time")
+        body = block.partition("Loop time")[0]
         rows = [(int(v[0]), float(v[1])) for v in (l.split() for l in body.splitlines()[1:])
                 if len(v) == 2 and v[0].isdigit()]
         ends = [f for f in runner.parse_health(body) if "not reported before" in f["line"]]
@@ -310,12 +313,15 @@ def test_the_end_of_run_warning_is_of_that_run(tmp_path):
     assert len(runs) == 3
     found = [f for f in runner.parse_health(out) if f["kind"] == "density"]
     assert len({(f["step"], f["value"]) for f in found}) == len(found), found
+    peaks = []
     for rows, ends in runs:
         first, last = rows[0][0], rows[-1][0]
-        checks = [dev for step, dev in rows if step % 10 == 0 and step > first]
+        peaks.append(max(dev for step, dev in rows if step % 10 == 0 and step > first))
         for f in ends:
             assert first < f["step"] <= last, (f, first, last)
-            assert f["value"] == pytest.approx(100.0 * max(checks), rel=5e-4), (f, max(checks))
+            assert f["value"] == pytest.approx(100.0 * peaks[-1], rel=5e-4), (f, peaks[-1])
+    assert len(runs[0][1]) == 1 and len(runs[2][1]) == 1, runs
+    assert limit < peaks[1] < peaks[0] and not runs[1][1], (peaks, runs[1][1])
 
 
 FIELD_DECK = """\
@@ -390,6 +396,8 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
         assert f["rms"] == pytest.approx(100.0 * rms, rel=5e-3), f
         # the position it names is the atom's with the largest deviation
         # (what sph_slip.locate places relative to the body and the walls)
+        # (an atom of equal deviation, up to round-off, may be the one named)
         atoms = frames[f["step"]]
-        top = atoms[np.argmax(np.abs(atoms[:, 4] - 1.0))]
-        assert f"at ({top[2]:.4g}, {top[3]:.4g}, 0)" in f["line"], (f["line"], top)
+        dev_s = np.abs(atoms[:, 4] - 1.0)
+        tops = atoms[dev_s >= dev_s.max() * (1.0 - 1e-12)]
+        assert any(f"at ({t[2]:.4g}, {t[3]:.4g}, 0)" in f["line"] for t in tops), (f["line"], tops)

@@ -441,10 +441,12 @@ def test_period_figure_cli(tmp_path, capsys):
 
 
 def test_ellipse_distance_against_exact_and_sampled_distances():
-    """sph_slip.locate.ellipse_distance: exact on the axes (a - |u| and b - |v|
-    inside, the excess outside, -b at the centre), zero on the boundary, and
-    within 1e-9 of the distance to 200 000 boundary points (spacing about
-    1.6e-5 a: error of order its square) elsewhere."""
+    """sph_slip.locate.ellipse_distance: exact on the axes outside (the
+    excess over a or b), -b at the centre and b - |v| on the minor axis
+    inside, zero on the boundary, and within 1e-9 of the distance to 200 000
+    boundary points elsewhere (these 40 points: the sampling's own error is
+    below 1e-9 for them, growing as the square of its spacing over the
+    distance near the boundary)."""
     from sph_slip.locate import ellipse_distance
     a, b = 0.5, 0.25
     for d in (0.0, 0.013, 0.2):
@@ -480,3 +482,14 @@ def test_locate_classes_rotation_and_periodic_wrap():
     assert wall["where"] == "wall" and wall["wall_dx"] == pytest.approx(0.4, abs=1e-9)
     bulk = locate(2.5, 0.0, body, scene)
     assert bulk["where"] == "bulk" and bulk["body_dx"] > 30
+    # the sense of theta (counter-clockwise from +x, as fix rigid/ellipse):
+    # at theta = pi/4, half a spacing beyond the tip of the major axis and
+    # one spacing beyond the minor axis' end; with the body at -pi/4 the tip
+    # point lies on its minor axis, 0.525 - b = 5.5 spacings out
+    X, Y, th = 2.5, 0.0, math.pi / 4
+    c, s = math.cos(th), math.sin(th)
+    tip = (X + (0.5 + 0.025) * c, Y + (0.5 + 0.025) * s)
+    side = (X - (0.25 + 0.05) * s, Y + (0.25 + 0.05) * c)
+    assert locate(*tip, (X, Y, th), scene)["body_dx"] == pytest.approx(0.5, abs=1e-9)
+    assert locate(*side, (X, Y, th), scene)["body_dx"] == pytest.approx(1.0, abs=1e-9)
+    assert locate(*tip, (X, Y, -th), scene)["body_dx"] == pytest.approx(5.5, abs=1e-9)

@@ -206,6 +206,22 @@ def test_health_findings_reach_result_and_table(tmp_path):
     assert got["1.1"]["density_where"] == worst["where"]
     assert float(got["1.1"]["density_body_dx"]) == pytest.approx(worst["body_dx"], rel=1e-2)
     assert got["1.4"]["density_where"] == ""
+    word = "in the" if worst["where"] in ("gap", "bulk") else "at the"
+    assert runner.health_summary(tight["health"], rms=True) == \
+        f"density {worst['value']:.3g}% (rms {worst['rms']:.3g}%, {word} {worst['where']})"
+    # a result.json written before the runner located its findings: table
+    # locates them from the case directory, with the same outcome
+    old = dict(tight, health=[{k: v for k, v in f.items()
+                               if k not in ("at", "body_dx", "wall_dx", "where")} for f in tight["health"]])
+    (runs / "tight" / "result.json").write_text(json.dumps(old))
+    csv_old = tmp_path / "cases_old.csv"
+    r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs), "--csv", str(csv_old)],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    with open(csv_old, newline="") as f:
+        again = {row["beta"]: row for row in csv.DictReader(f)}
+    assert [again["1.1"][k] for k in ("density_where", "density_body_dx", "density_wall_dx")] == \
+        [got["1.1"][k] for k in ("density_where", "density_body_dx", "density_wall_dx")]
 
 
 def test_failed_case_recorded_and_retried(tmp_path):
