@@ -176,7 +176,7 @@ def main(argv=None):
                                      "phase", "equilibrium"))
     pl.add_argument("inputs", nargs="+", help="profile/pressure/surface: a dump; trajectory: "
                     "traj.dat files or case directories; period: case directories (one period "
-                    "of each); phase/equilibrium: a sweep directory")
+                    "of each); phase: sweep directories (a panel each); equilibrium: a sweep directory")
     pl.add_argument("-o", "--out", required=True, help="PNG file to write")
     pl.add_argument("--scene", help="scene.json (default: next to the dump)")
     pl.add_argument("--frame", type=int, default=-1, help="dump frame (default: the last)")
@@ -283,7 +283,7 @@ def main(argv=None):
     if a.cmd == "plot":
         from . import plots
         k, inp = a.kind, a.inputs
-        if k in ("profile", "pressure", "surface", "phase", "equilibrium") and len(inp) != 1:
+        if k in ("profile", "pressure", "surface", "equilibrium") and len(inp) != 1:
             raise SystemExit(f"plot {k} takes one input, got {len(inp)}")
         try:
             out = _plot(plots, k, inp, a)
@@ -327,7 +327,7 @@ def _plot(plots, k, inp, a):
     elif k == "period":
         out = plots.period_figure(inp, a.out)
     elif k == "phase":
-        out = plots.phase_diagram_figure(inp[0], x=a.x, y=a.y, out=a.out)
+        out = plots.phase_diagram_figure(inp, x=a.x, y=a.y, out=a.out)
     else:
         out = plots.equilibrium_figure(inp[0], x=a.x, out=a.out, series=a.series or a.y)
     return out

@@ -275,26 +275,52 @@ def _motion(res):
     return m if m in ALL_TYPES else "unknown"
 
 
-def phase_diagram_figure(sweep_dir, x="Lup", y="beta", out="phase.png"):
-    """One marker per motion type in the (x, y) parameter plane of a sweep
-    (result.json: params and classification.motion)."""
+def phase_points(sweep_dir, x="Lup", y="beta"):
+    """{motion: [(x, y), ...]} of the cases of a sweep directory whose
+    parameters x and y are numbers (result.json: params, or the deck's
+    default, and classification.motion; 'unknown' without one)."""
     pts = {}
     for res in _results(sweep_dir):
         p = res.get("params", {})
         xv, yv = param_value(p, x), param_value(p, y)
         if isinstance(xv, (int, float)) and isinstance(yv, (int, float)):
             pts.setdefault(_motion(res), []).append((xv, yv))
-    fig, ax = _figure()
-    ax = ax[0, 0]
-    for m in ALL_TYPES + ("unknown",):
-        if m in pts:
-            a = np.array(pts[m], float)
-            ax.plot(a[:, 0], a[:, 1], MARKERS[m], ms=8, mfc="none", mew=1.5, ls="", label=m)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
-    ax.set_title(f"motion types ({sum(map(len, pts.values()))} cases)")
-    if pts:
-        ax.legend(fontsize="small")
+    return pts
+
+
+def _common_params(sweep_dir, skip):
+    """'Re = 10' etc.: the parameters (Re, res) that every case of a sweep
+    directory has the same value of, for a panel's title."""
+    vals = {}
+    for res in _results(sweep_dir):
+        p = res.get("params", {})
+        for k in ("Re", "res"):
+            if k not in skip:
+                vals.setdefault(k, set()).add(param_value(p, k))
+    names = {"Re": "Re", "res": "b/dx"}
+    return ", ".join(f"{names[k]} = {next(iter(v)):g}" for k, v in vals.items()
+                     if len(v) == 1 and isinstance(next(iter(v)), (int, float)))
+
+
+def phase_diagram_figure(sweep_dirs, x="Lup", y="beta", out="phase.png"):
+    """One marker per motion type in the (x, y) parameter plane, one panel
+    per sweep directory (a single directory or a list), titled with the
+    parameters its cases share (Re, the level)."""
+    dirs = [sweep_dirs] if isinstance(sweep_dirs, (str, pathlib.Path)) else list(sweep_dirs)
+    fig, axes = _figure(1, len(dirs), size=(6.0 * len(dirs), 4.0), sharey=True)
+    for ax, d in zip(axes[0], dirs):
+        pts = phase_points(d, x, y)
+        for m in ALL_TYPES + ("unknown",):
+            if m in pts:
+                a = np.array(pts[m], float)
+                ax.plot(a[:, 0], a[:, 1], MARKERS[m], ms=8, mfc="none", mew=1.5, ls="", label=m)
+        ax.set_xlabel(x)
+        common = _common_params(d, (x, y))
+        ax.set_title(f"motion types ({sum(map(len, pts.values()))} cases"
+                     + (f"; {common})" if common else ")"))
+        if pts:
+            ax.legend(fontsize="small")
+    axes[0, 0].set_ylabel(y)
     return _save(fig, out)
 
 

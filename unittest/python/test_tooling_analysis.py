@@ -493,3 +493,23 @@ def test_locate_classes_rotation_and_periodic_wrap():
     assert locate(*tip, (X, Y, th), scene)["body_dx"] == pytest.approx(0.5, abs=1e-9)
     assert locate(*side, (X, Y, th), scene)["body_dx"] == pytest.approx(1.0, abs=1e-9)
     assert locate(*tip, (X, Y, -th), scene)["body_dx"] == pytest.approx(5.5, abs=1e-9)
+
+
+def test_phase_points_and_one_panel_per_sweep(sweep_dir, tmp_path, capsys):
+    """plots.phase_points: every case with numeric parameters at its (x, y),
+    under its motion ('unknown' without one; beta from the deck's default
+    where a case does not set it). plot phase with two sweep directories
+    draws two panels side by side: a PNG twice as wide as with one."""
+    pts = plots.phase_points(sweep_dir, x="Lup", y="beta")
+    assert {m: sorted(v) for m, v in pts.items()} == {
+        "lying": [(0.0, 1.4)], "inclined": [(0.5, 1.4)], "tumbling": [(0.0, 2.0)],
+        "rolling": [(0.5, 2.0)], "leaning": [(1.0, 1.4)], "unknown": [(1.0, 2.0)]}
+
+    def width(png):
+        with open(png, "rb") as f:
+            return int.from_bytes(f.read(24)[16:20], "big")
+    one, two = tmp_path / "one.png", tmp_path / "two.png"
+    assert cli.main(["plot", "phase", str(sweep_dir), "-o", str(one)]) == 0
+    assert cli.main(["plot", "phase", str(sweep_dir), str(sweep_dir), "-o", str(two)]) == 0
+    assert is_png(one) and is_png(two) and width(two) == 2 * width(one)
+    capsys.readouterr()
