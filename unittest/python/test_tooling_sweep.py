@@ -127,6 +127,14 @@ def test_cli_run_and_list(tmp_path):
     assert r.returncode == 0, r.stderr
     lines = r.stdout.splitlines()
     assert len(lines) == 2 and all(line.startswith("todo ") for line in lines)
+    # a reader that stops early (list | head -1) gets its line and no traceback
+    big = tmp_path / "big.toml"
+    big.write_text('[sweep]\noutdir = "r"\n[defaults]\nres = 3\n[[grid]]\nLup = [%s]\n'
+                   % ", ".join(f"{0.01 * k:.2f}" for k in range(2000)))
+    r = subprocess.run(f"{sys.executable} -m sph_slip list {big} | head -1", shell=True,
+                       capture_output=True, text=True, env=env, timeout=120)
+    assert r.stdout.startswith("todo ") and len(r.stdout.splitlines()) == 1
+    assert "Traceback" not in r.stderr, r.stderr[-1000:]
 
 
 def test_health_findings_reach_result_and_table(tmp_path):
