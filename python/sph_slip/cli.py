@@ -80,6 +80,24 @@ CSV_RESULT = ("stop", "t_end", "motion", "period", "y_eq", "y_amplitude", "theta
               "density_rms_pct", "density_where", "density_body_dx", "density_wall_dx", "cpu_hours")
 
 
+def _reclassified(res):
+    """res with its classification computed again from the case's traj.dat
+    (classify_traj with the thresholds the stored one records, those the
+    classifier still has; the others at their current defaults)."""
+    import pathlib
+    from .classify import DEFAULTS, classify_traj
+    traj = pathlib.Path(res.get("casedir", "")) / "traj.dat"
+    if not traj.exists():
+        return res
+    old = (res.get("classification") or {}).get("thresholds") or {}
+    kw = {k: v for k, v in old.items() if k in DEFAULTS}
+    try:
+        c = classify_traj(traj, **kw).to_dict()
+    except ValueError:
+        return res
+    return dict(res, classification=c)
+
+
 def _located_worst_density(res):
     """The largest density finding of a result, located (runner.locate_findings;
     results written before the runner located them are located here from the
@@ -170,6 +188,9 @@ def main(argv=None):
     t.add_argument("--csv", metavar="FILE", help="also write every case to FILE as CSV: parameters, "
                    "start, level (b/dx), stop, motion, period, Y/d, mean angle, smallest gap, health, "
                    "CPU hours")
+    t.add_argument("--reclassify", action="store_true", help="classify each case again from its "
+                   "traj.dat with the current classifier (and the thresholds its result.json records), "
+                   "not the call stored when it ran")
 
     pl = sub.add_parser("plot", help="write a PNG figure of a dump, runs or a sweep")
     pl.add_argument("kind", choices=("profile", "pressure", "surface", "trajectory", "period",
@@ -265,6 +286,8 @@ def main(argv=None):
         from .sweep import collect
         from .runner import health_summary
         results = collect(a.outdir)
+        if a.reclassify:
+            results = [_reclassified(res) for res in results]
         keys = table_keys(results)
         print("# " + " ".join(keys) + " motion period y_eq wall_time health")
         for res in results:

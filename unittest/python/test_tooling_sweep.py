@@ -214,6 +214,23 @@ def test_health_findings_reach_result_and_table(tmp_path):
     assert got["1.1"]["density_where"] == worst["where"]
     assert float(got["1.1"]["density_body_dx"]) == pytest.approx(worst["body_dx"], rel=1e-2)
     assert got["1.4"]["density_where"] == ""
+    # table --reclassify: the call from traj.dat with the current classifier,
+    # not the stored one (here made stale on purpose); the same thresholds
+    # give back the runner's classification exactly
+    stale = dict(tight, classification=dict(tight["classification"], motion="rolling"))
+    (runs / "tight" / "result.json").write_text(json.dumps(stale))
+    for flag, want in (([], "rolling"), (["--reclassify"], tight["classification"]["motion"])):
+        out_csv = tmp_path / f"re{len(flag)}.csv"
+        r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs), "--csv", str(out_csv), *flag],
+                           capture_output=True, text=True, env=env, timeout=60)
+        assert r.returncode == 0, r.stderr
+        with open(out_csv, newline="") as f:
+            row = {x["beta"]: x for x in csv.DictReader(f)}["1.1"]
+        assert row["motion"] == want, (flag, row["motion"])
+        if flag:
+            assert float(row["y_eq"]) == pytest.approx(tight["classification"]["y_eq"], rel=1e-5, abs=1e-12)
+            assert row["min_gap"] == got["1.1"]["min_gap"] and row["turns"] == got["1.1"]["turns"]
+    (runs / "tight" / "result.json").write_text(json.dumps(tight))
     word = "in the" if worst["where"] in ("gap", "bulk") else "at the"
     assert runner.health_summary(tight["health"], rms=True) == \
         f"density {worst['value']:.3g}% (rms {worst['rms']:.3g}%, {word} {worst['where']})"
