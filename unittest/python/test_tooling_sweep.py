@@ -167,12 +167,15 @@ def test_health_findings_reach_result_and_table(tmp_path):
     assert rows["1.4"].split()[-1] == "ok"
     # table --csv: one row per case with the level, the classification of
     # result.json (angles in degrees), the health summary and the CPU hours
-    csv_path = tmp_path / "cases.csv"
-    r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs), "--csv", str(csv_path)],
-                       capture_output=True, text=True, env=env, timeout=60)
-    assert r.returncode == 0, r.stderr
-    with open(csv_path, newline="") as f:
-        got = {row["beta"]: row for row in csv.DictReader(f)}
+    def table_csv(name, *flags):
+        """table --csv of the runs: {beta: row}"""
+        path = tmp_path / name
+        r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs), "--csv", str(path), *flags],
+                           capture_output=True, text=True, env=env, timeout=60)
+        assert r.returncode == 0, r.stderr
+        with open(path, newline="") as f:
+            return {row["beta"]: row for row in csv.DictReader(f)}
+    got = table_csv("cases.csv")
     assert set(got) == {"1.1", "1.4"}
     for beta, res in (("1.1", tight), ("1.4", wide)):
         row, c = got[beta], res["classification"]
@@ -220,12 +223,7 @@ def test_health_findings_reach_result_and_table(tmp_path):
     stale = dict(tight, classification=dict(tight["classification"], motion="rolling"))
     (runs / "tight" / "result.json").write_text(json.dumps(stale))
     for flag, want in (([], "rolling"), (["--reclassify"], tight["classification"]["motion"])):
-        out_csv = tmp_path / f"re{len(flag)}.csv"
-        r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs), "--csv", str(out_csv), *flag],
-                           capture_output=True, text=True, env=env, timeout=60)
-        assert r.returncode == 0, r.stderr
-        with open(out_csv, newline="") as f:
-            row = {x["beta"]: x for x in csv.DictReader(f)}["1.1"]
+        row = table_csv(f"re{len(flag)}.csv", *flag)["1.1"]
         assert row["motion"] == want, (flag, row["motion"])
         if flag:
             assert float(row["y_eq"]) == pytest.approx(tight["classification"]["y_eq"], rel=1e-5, abs=1e-12)
@@ -239,12 +237,7 @@ def test_health_findings_reach_result_and_table(tmp_path):
     old = dict(tight, health=[{k: v for k, v in f.items()
                                if k not in ("at", "body_dx", "wall_dx", "where")} for f in tight["health"]])
     (runs / "tight" / "result.json").write_text(json.dumps(old))
-    csv_old = tmp_path / "cases_old.csv"
-    r = subprocess.run([sys.executable, "-m", "sph_slip", "table", str(runs), "--csv", str(csv_old)],
-                       capture_output=True, text=True, env=env, timeout=60)
-    assert r.returncode == 0, r.stderr
-    with open(csv_old, newline="") as f:
-        again = {row["beta"]: row for row in csv.DictReader(f)}
+    again = table_csv("cases_old.csv")
     assert [again["1.1"][k] for k in ("density_where", "density_body_dx", "density_wall_dx")] == \
         [got["1.1"][k] for k in ("density_where", "density_body_dx", "density_wall_dx")]
 
