@@ -318,8 +318,9 @@ def phase_diagram_figure(sweep_dirs, x="Lup", y="beta", out="phase.png"):
         common = _common_params(d, (x, y))
         ax.set_title(f"motion types ({sum(map(len, pts.values()))} cases"
                      + (f"; {common})" if common else ")"))
-        if pts:
-            ax.legend(fontsize="small")
+        ax.margins(0.12)
+        if pts:     # beside the panel: inside, it hides the corner cases
+            ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     axes[0, 0].set_ylabel(y)
     return _save(fig, out)
 
