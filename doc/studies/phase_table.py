@@ -14,13 +14,16 @@ import argparse
 import csv
 from collections import defaultdict
 
+from sph_slip.plots import param_value    # an empty cell: the deck's default
+
 SHORT = {"lying": "lying", "standing": "standing", "tumbling": "tumbling", "leaning": "leaning",
          "rolling": "rolling", "inclined": "inclined", "oscillating": "oscill."}
 
 
 def keep_row(row, scenario, Re):
+    # an empty slip length is the deck's default, 0
     L = {k: float(row.get(k) or 0.0) for k in ("Lup", "Llo", "Le")}
-    if Re is not None and float(row["Re"]) != Re:
+    if Re is not None and float(row.get("Re") or "nan") != Re:
         return False
     if scenario == 1:
         return L["Lup"] == L["Llo"] and L["Le"] == 0.0
@@ -50,7 +53,10 @@ def main():
             fields += [k for k in rd.fieldnames if k not in fields]
             for row in rd:
                 if keep_row(row, a.scenario, a.Re):
-                    rows[(float(row[a.y]), float(row[a.x]) if row[a.x] else 0.0)].append(row)
+                    xv, yv = (param_value({k: float(row[k])} if row.get(k) else {}, k) for k in (a.x, a.y))
+                    rows[(float(yv), float(xv))].append(row)
+    if not rows:
+        raise SystemExit("phase_table: no row of the CSVs passes the filters")
     coarsest = min(int(r["res"]) for rs in rows.values() for r in rs)
     cells, shown = {}, []
     for key, rs in rows.items():
@@ -65,7 +71,8 @@ def main():
         with open(a.merged, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=fields, restval="")
             w.writeheader()
-            for r in sorted(shown, key=lambda r: (float(r[a.y]), float(r[a.x] or 0.0))):
+            for r in sorted(shown, key=lambda r: tuple(float(param_value({k: float(r[k])} if r.get(k) else {}, k))
+                                                       for k in (a.y, a.x))):
                 w.writerow(r)
     ys = sorted({k[0] for k in cells})
     xs = sorted({k[1] for k in cells})

@@ -93,7 +93,8 @@ def _reclassified(res):
     kw = {k: v for k, v in old.items() if k in DEFAULTS}
     try:
         c = classify_traj(traj, **kw).to_dict()
-    except ValueError:
+    except (ValueError, KeyError, IndexError) as e:   # too short, or too few columns
+        print(f"table --reclassify: {traj}: {e!r}; the stored call is kept", file=sys.stderr)
         return res
     return dict(res, classification=c)
 
@@ -358,3 +359,16 @@ def _plot(plots, k, inp, a):
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def entry():
+    """The command (python3 -m sph_slip and the installed sph-slip): main(),
+    and no traceback when the reader of the output goes away (e.g. `list cfg
+    | head`); stdout then goes to /dev/null so that the final flush does not
+    raise again."""
+    import os
+    try:
+        sys.exit(main())
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(1)

@@ -26,6 +26,9 @@ from .classify import ALL_TYPES, load_traj
 
 MARKERS = dict(lying="o", standing="s", tumbling="^", leaning="D", rolling="v",
                inclined="P", oscillating="*", unknown="x")
+# one colour per motion, so that panels side by side agree
+COLORS = dict(lying="C0", standing="C1", tumbling="C2", leaning="C3", rolling="C4",
+              inclined="C5", oscillating="C6", unknown="C7")
 
 
 def _figure(nrows=1, ncols=1, size=(6.0, 4.0), **kw):
@@ -308,12 +311,16 @@ def phase_diagram_figure(sweep_dirs, x="Lup", y="beta", out="phase.png"):
     parameters its cases share (Re, the level)."""
     dirs = [sweep_dirs] if isinstance(sweep_dirs, (str, pathlib.Path)) else list(sweep_dirs)
     fig, axes = _figure(1, len(dirs), size=(6.0 * len(dirs), 4.0), sharey=True)
+    for d in dirs:
+        if not list(_results(d)):
+            raise ValueError(f"plot phase: no */result.json in {d}")
     for ax, d in zip(axes[0], dirs):
         pts = phase_points(d, x, y)
         for m in ALL_TYPES + ("unknown",):
             if m in pts:
                 a = np.array(pts[m], float)
-                ax.plot(a[:, 0], a[:, 1], MARKERS[m], ms=8, mfc="none", mew=1.5, ls="", label=m)
+                ax.plot(a[:, 0], a[:, 1], MARKERS[m], color=COLORS[m], ms=8, mfc="none", mew=1.5,
+                        ls="", label=m)
         ax.set_xlabel(x)
         common = _common_params(d, (x, y))
         ax.set_title(f"motion types ({sum(map(len, pts.values()))} cases"

@@ -512,4 +512,9 @@ def test_phase_points_and_one_panel_per_sweep(sweep_dir, tmp_path, capsys):
     assert cli.main(["plot", "phase", str(sweep_dir), "-o", str(one)]) == 0
     assert cli.main(["plot", "phase", str(sweep_dir), str(sweep_dir), "-o", str(two)]) == 0
     assert is_png(one) and is_png(two) and width(two) == 2 * width(one)
-    capsys.readouterr()
+    # a panel's title names what its cases share (here the deck's defaults)
+    assert plots._common_params(sweep_dir, ("Lup", "beta")) == "Re = 1, b/dx = 5"
+    # a directory without results is an error, not an empty panel
+    (tmp_path / "empty").mkdir()
+    assert cli.main(["plot", "phase", str(sweep_dir), str(tmp_path / "empty"), "-o", str(two)]) != 0
+    assert "no */result.json in" in capsys.readouterr().err

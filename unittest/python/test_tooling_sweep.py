@@ -220,6 +220,7 @@ def test_health_findings_reach_result_and_table(tmp_path):
     # table --reclassify: the call from traj.dat with the current classifier,
     # not the stored one (here made stale on purpose); the same thresholds
     # give back the runner's classification exactly
+    assert tight["classification"]["motion"] != "rolling"      # else the check below tells nothing
     stale = dict(tight, classification=dict(tight["classification"], motion="rolling"))
     (runs / "tight" / "result.json").write_text(json.dumps(stale))
     for flag, want in (([], "rolling"), (["--reclassify"], tight["classification"]["motion"])):
@@ -428,12 +429,18 @@ STUDY_SLIP = {
 
 @pytest.mark.parametrize("scenario", [1, 2, 3])
 def test_study_configs_cover_the_reference_study(scenario):
-    """examples/sweep/study_scenario{1,2,3}.toml hold every parameter set of
-    the study's scenario once per start (several starts, METHOD.md: 'each
-    parameter set is started from several initial (X0, Y0, theta0)'), with
-    the walls of that scenario."""
-    cfg = EXAMPLES / "sweep" / f"study_scenario{scenario}.toml"
-    cases = sweep.expand(sweep.load_config(cfg))
+    """examples/sweep/study_scenario{1,2,3}.toml (Re 10) and their _re1.toml
+    (Re 1) hold every parameter set of the study's scenario once per start
+    (several starts, METHOD.md: 'each parameter set is started from several
+    initial (X0, Y0, theta0)'), with the walls of that scenario; Re 1 runs
+    ten times as long with a ten times longer steady window (U0 = Re: the
+    body moves ten times slower)."""
+    cfgs = [sweep.load_config(EXAMPLES / "sweep" / f"study_scenario{scenario}{sfx}.toml")
+            for sfx in ("", "_re1")]
+    cases = [c for cfg in cfgs for c in sweep.expand(cfg)]
+    by_re = {c["Re"]: c["tend"] for c in cases}
+    assert by_re == {10.0: 40.0, 1.0: 400.0}, by_re
+    assert [cfg["sweep"]["steady"]["window"] for cfg in cfgs] == [4.0, 40.0]
     key, values = STUDY_SLIP[scenario]
     starts = {(c["X0"], c["Y0"], c["theta0"]) for c in cases}
     assert len(starts) >= 3
