@@ -469,10 +469,9 @@ def pressure_grid(frame, nx=200, ny=None, chi=None, mask_body=True, shift=0.0):
     p = interpolate(frame, np.column_stack([X.ravel(), Y.ravel()]), pressure(frame, chi))
     p = p.reshape(ny, nx) / _p_scale(s)
     if mask_body and frame.of_type(s.get("body_type", 4)).any():
+        from .locate import body_frame
         pose = ellipse_pose(frame)
-        c, sn = math.cos(pose.theta), math.sin(pose.theta)
-        ddx = np.mod(X - pose.x + L / 2, L) - L / 2
-        xb, yb = c * ddx + sn * (Y - pose.y), -sn * ddx + c * (Y - pose.y)
+        xb, yb = body_frame(X, Y, pose.x, pose.y, pose.theta, L)
         p[(xb / s["a"]) ** 2 + (yb / s["b"]) ** 2 < 1.0] = np.nan
     return Grid(x=gx, y=gy, p=p)
 

@@ -51,17 +51,23 @@ def ellipse_distance(u, v, a, b):
     return -dist if (u / a) ** 2 + (v / b) ** 2 < 1.0 else dist
 
 
+def body_frame(x, y, X, Y, theta, lx):
+    """(u, v): the points (x, y) (scalars or arrays) in the frame of a body
+    at (X, Y) with its major axis at theta (counter-clockwise from +x), the
+    nearest periodic image in x (box length lx)."""
+    ddx = np.mod(x - X + 0.5 * lx, lx) - 0.5 * lx
+    ddy = y - Y
+    c, s = math.cos(theta), math.sin(theta)
+    return c * ddx + s * ddy, -s * ddx + c * ddy
+
+
 def locate(x, y, body, scene):
     """dict(body_dx, wall_dx, where) of a fluid atom at (x, y) with the body
     at body = (X, Y, theta) in box units (X, Y of the centre) and scene the
     case's scene.json (a, b, d, dx, Lx, rc; walls at y = +-d, periodic in x)."""
     a, b, d, dx, lx = (float(scene[k]) for k in ("a", "b", "d", "dx", "Lx"))
-    X, Y, th = body
-    ddx = (x - X + 0.5 * lx) % lx - 0.5 * lx
-    ddy = y - Y
-    c, s = math.cos(th), math.sin(th)
-    u, v = c * ddx + s * ddy, -s * ddx + c * ddy
-    body_dx = ellipse_distance(u, v, a, b) / dx
+    u, v = body_frame(x, y, *body, lx)
+    body_dx = float(ellipse_distance(u, v, a, b)) / dx
     wall_dx = (d - abs(y)) / dx
     near = NEAR_OF_RC * float(scene.get("rc", 3.0 * dx)) / dx
     near_body, near_wall = body_dx < near, wall_dx < near

@@ -278,12 +278,13 @@ def _motion(res):
     return m if m in ALL_TYPES else "unknown"
 
 
-def phase_points(sweep_dir, x="Lup", y="beta"):
-    """{motion: [(x, y), ...]} of the cases of a sweep directory whose
-    parameters x and y are numbers (result.json: params, or the deck's
-    default, and classification.motion; 'unknown' without one)."""
+def phase_points(sweep_dir, x="Lup", y="beta", results=None):
+    """{motion: [(x, y), ...]} of the cases of a sweep directory (or of its
+    results, already read) whose parameters x and y are numbers
+    (result.json: params, or the deck's default, and classification.motion;
+    'unknown' without one)."""
     pts = {}
-    for res in _results(sweep_dir):
+    for res in _results(sweep_dir) if results is None else results:
         p = res.get("params", {})
         xv, yv = param_value(p, x), param_value(p, y)
         if isinstance(xv, (int, float)) and isinstance(yv, (int, float)):
@@ -291,11 +292,12 @@ def phase_points(sweep_dir, x="Lup", y="beta"):
     return pts
 
 
-def _common_params(sweep_dir, skip):
+def _common_params(sweep_dir, skip, results=None):
     """'Re = 10' etc.: the parameters (Re, res) that every case of a sweep
-    directory has the same value of, for a panel's title."""
+    directory (or its results, already read) has the same value of, for a
+    panel's title."""
     vals = {}
-    for res in _results(sweep_dir):
+    for res in _results(sweep_dir) if results is None else results:
         p = res.get("params", {})
         for k in ("Re", "res"):
             if k not in skip:
@@ -311,18 +313,19 @@ def phase_diagram_figure(sweep_dirs, x="Lup", y="beta", out="phase.png"):
     parameters its cases share (Re, the level)."""
     dirs = [sweep_dirs] if isinstance(sweep_dirs, (str, pathlib.Path)) else list(sweep_dirs)
     fig, axes = _figure(1, len(dirs), size=(6.0 * len(dirs), 4.0), sharey=True)
-    for d in dirs:
-        if not list(_results(d)):
+    results = [_results(d) for d in dirs]     # each directory read once
+    for d, rs in zip(dirs, results):
+        if not rs:
             raise ValueError(f"plot phase: no */result.json in {d}")
-    for ax, d in zip(axes[0], dirs):
-        pts = phase_points(d, x, y)
+    for ax, d, rs in zip(axes[0], dirs, results):
+        pts = phase_points(d, x, y, results=rs)
         for m in ALL_TYPES + ("unknown",):
             if m in pts:
                 a = np.array(pts[m], float)
                 ax.plot(a[:, 0], a[:, 1], MARKERS[m], color=COLORS[m], ms=8, mfc="none", mew=1.5,
                         ls="", label=m)
         ax.set_xlabel(x)
-        common = _common_params(d, (x, y))
+        common = _common_params(d, (x, y), results=rs)
         ax.set_title(f"motion types ({sum(map(len, pts.values()))} cases"
                      + (f"; {common})" if common else ")"))
         ax.margins(0.12)
