@@ -22,11 +22,21 @@
 #include "update.h"
 
 #include <cmath>
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
 using namespace LAMMPS_NS;
+
+// simd/layout value: -1 auto, 0 list, 1 clusters, -2 unknown
+static int parse_layout(const char *s)
+{
+  if (strcmp(s, "auto") == 0) return -1;
+  if (strcmp(s, "list") == 0) return 0;
+  if (strcmp(s, "clusters") == 0) return 1;
+  return -2;
+}
 
 /* ---------------------------------------------------------------------- */
 
@@ -52,6 +62,12 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   simd_logged = -1;
   simd_sum_request = -1;
   simd_ordered = 0;
+  layout_request = -1;
+  layout_clusters = 0;
+  cl_ncalls = cl_prune = cl_g_step = cl_g_build = -1;
+  cl_builds = 0;
+  cl_nall = -1;
+  cl_g_valid = 0;
   simd_cj = simd_cnum = nullptr;
   simd_cg = nullptr;
   simd_cmax = 0;
@@ -120,7 +136,7 @@ void PairSPHTVF::grow(int n)
    pair_style sph/tvf cutoff c value [rho0 value] [pb value] [chi value]
                       [delta value] [kernel quintic|wendland/c2|wendland/c4]
                       [simd auto|scalar|avx2|avx512] [simd/sum lanes|ordered]
-                      [prune auto|no|value]
+                      [simd/layout auto|list|clusters] [prune auto|no|value]
 ------------------------------------------------------------------------- */
 
 void PairSPHTVF::settings(int narg, char **arg)
@@ -136,6 +152,7 @@ void PairSPHTVF::settings(int narg, char **arg)
   kernel_type = SPHKernel::QUINTIC;
   simd_request = SPHSimd::AUTO;
   simd_sum_request = -1;
+  layout_request = -1;
   prune_request = -1.0;
 
   int iarg = 1;
@@ -171,6 +188,10 @@ void PairSPHTVF::settings(int narg, char **arg)
       simd_sum_request = SPHSimd::parse_sum(val);
       if (simd_sum_request < 0)
         error->all(FLERR, "Pair style sph/tvf: simd/sum {} must be lanes or ordered", val);
+    } else if (strcmp(key, "simd/layout") == 0) {
+      layout_request = parse_layout(val);
+      if (layout_request < -1)
+        error->all(FLERR, "Pair style sph/tvf: simd/layout {} must be auto, list or clusters", val);
     } else if (strcmp(key, "prune") == 0) {
       if (strcmp(val, "auto") == 0) prune_request = -1.0;
       else if (strcmp(val, "no") == 0) prune_request = 0.0;
@@ -266,14 +287,39 @@ void PairSPHTVF::init_style()
     if (simd_ordered < 0)
       error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD_SUM={} must be lanes or ordered", env);
   }
-  const int logkey = simd_variant + 8 * simd_ordered;
+  // simd/layout: the keyword, else SPH_SLIP_SIMD_LAYOUT, else auto (the
+  // list). Clusters: 2D, a vector kernel, lane sums
+  int layout = layout_request;
+  const char *lfrom = "simd/layout";
+  if (layout < 0) {
+    const char *env = getenv("SPH_SLIP_SIMD_LAYOUT");
+    if (env && *env) {
+      layout = parse_layout(env);
+      lfrom = "SPH_SLIP_SIMD_LAYOUT";
+      if (layout < -1)
+        error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT={} must be auto, list or clusters", env);
+    }
+  }
+  layout_clusters = layout == 1;
+  if (layout_clusters) {
+    if (domain->dimension != 2)
+      error->all(FLERR, "Pair sph/tvf: {} clusters: the cluster layout is 2D only (use list)", lfrom);
+    if (simd_variant == SPHSimd::SCALAR)
+      error->all(FLERR, "Pair sph/tvf: {} clusters needs a vector kernel (simd avx2 or avx512), not scalar", lfrom);
+    if (simd_ordered)
+      error->all(FLERR, "Pair sph/tvf: {} clusters sums per lane: not with simd/sum ordered", lfrom);
+  }
+  cl_ncalls = -1;
+  cl_g_valid = 0;
+  const int logkey = simd_variant + 8 * simd_ordered + 64 * layout_clusters;
   if (logkey != simd_logged && comm->me == 0)
     utils::logmesg(lmp, "Pair sph/tvf: pair kernel {} ({} double{} per vector, chosen by {}{}) for the staged "
                    "density pass and force loop\n", SPHSimd::name(simd_variant), SPHSimd::width(simd_variant),
                    simd_variant == SPHSimd::SCALAR ? "" : "s", from,
                    simd_variant == SPHSimd::SCALAR ? ""
                    : simd_ordered ? "; sums in list order, bit-identical to scalar"
-                                  : "; sums per lane");
+                   : layout_clusters ? "; sums per lane; on clusters of that many atoms (simd/layout clusters)"
+                                     : "; sums per lane");
   simd_logged = logkey;
 
   // the pruned list pays where LAMMPS' skin is at least twice the prune
@@ -543,13 +589,39 @@ void PairSPHTVF::compute(int eflag, int vflag)
   // off LAMMPS asks for the per-pair tally on every thermo and dump step
   // (its thermo_press), so there the output still selects the scalar loop.
   const int simd_force = staged && simd_variant != SPHSimd::SCALAR && !vflag_either;
-  if (simd_force) {
+  if (simd_force && use_clusters()) {
+    update_clusters();
+    using L = Layout<2>;
+    using R = SPHCluster::FRec;
+    static constexpr int field[R::NF] = {L::X, L::X + 1, L::VVISC, L::VVISC + 1, L::RV, L::RV + 1,
+                                         L::DVT, L::DVT + 1, L::RHO, L::P, L::VOL};
+    const double pad[R::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0, 0, 0, 0, 0, 0, eos.rho0, 0, -1.0};
+    pack_clusters<R::NF, L::SIZE>(field, pad);
+    SPHSimd::Args args;
+    simd_args(args);
+    args.use_cgs = cl_g_valid && cl_g_step == update->ntimestep && cl_g_build == cl_builds;
+    const int w = clusters.w;
+    constexpr int NA = SPHCluster::NACC;
+    static_assert(NA == L::ASIZE && L::F == 0 && L::DRHO == 2 && L::FB == 3, "accumulator order");
+    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * NA * w, 0.0);
+    SPHSimd::cluster_force(simd_variant, args);
+    const double *ca = clusters.acc.data();
+    const int *atom_of = clusters.atom.data(), *nreal = clusters.nreal.data();
+    for (int c = 0; c < clusters.nco; c++) {
+      const double *cc = ca + (size_t) c * NA * w;
+      for (int l = 0; l < nreal[c]; l++) {
+        double *ai = acc + (bigint) atom_of[(size_t) c * w + l] * NA;
+        for (int k = 0; k < NA; k++) ai[k] += cc[k * w + l];
+      }
+    }
+  } else if (simd_force) {
     SPHSimd::Args args;
     simd_args(args);
     args.acc = acc;
     args.use_gcache = gcache_use;
     SPHSimd::force(simd_variant, args);
   }
+  cl_g_valid = 0;
 
 #define SPH_TVF_EVAL2(K, N, D)                                            \
   if (simd_force) {                                                       \
@@ -682,6 +754,85 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
   a.dnorm = kernel.dnorm;
   a.pb = pb;
   a.ddiff = 2.0 * delta * kernel.h * eos.c;
+  a.nco = clusters.nco;
+  a.cnreal = clusters.nreal.data();
+  a.cfirst = clusters.first.data();
+  a.clist = clusters.list.data();
+  a.crec = clusters.rec.data();
+  a.cacc = clusters.acc.data();
+  a.cgs = clusters.g.data();
+  a.use_cgs = 0;
+}
+
+/* ----------------------------------------------------------------------
+   the cluster layout (simd/layout clusters; sph_cluster.h)
+------------------------------------------------------------------------- */
+
+// this step's staged passes run on clusters: asked for, and one viscosity
+// for every type pair (the cluster force loop has no per-pair lookup)
+int PairSPHTVF::use_clusters()
+{
+  if (!layout_clusters || !staged) return 0;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = 1; j <= atom->ntypes; j++)
+      if (eta[i][j] != eta[1][1])
+        error->all(FLERR, "Pair sph/tvf: simd/layout clusters needs one viscosity for every type pair "
+                   "(types {} {}: {} against {}); use simd/layout list", i, j, eta[i][j], eta[1][1]);
+  return 1;
+}
+
+// rebuilt with the list it stands for: after a LAMMPS build, or a pruning
+// (which keeps every pair within the cutoff listed while no atom has moved
+// half the prune skin), with the same margin
+void PairSPHTVF::update_clusters()
+{
+  pairs();
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (cl_ncalls == neighbor->ncalls && cl_prune == prune_count && cl_nall == nall) return;
+  const int *mask = atom->mask, fbit = fix_tvf->groupbit;
+  cl_fluid.resize(nall);
+  for (int i = 0; i < nall; i++) cl_fluid[i] = (mask[i] & fbit) ? 1 : 0;
+  // the spacing of the particles, from the box's area per atom: it sets
+  // the columns' width (two spacings)
+  const double spacing = sqrt(domain->xprd * domain->yprd / (double) MAX(atom->natoms, (bigint) 1));
+  const double margin = prune_skin > 0.0 ? prune_skin : neighbor->skin;
+  const int w = SPHSimd::width(simd_variant);
+  clusters.build(atom->x[0], cl_fluid.data(), nlocal, nall, w, spacing, cut_global + margin);
+  const size_t slots = (size_t) clusters.nc * w;
+  clusters.rec.resize(slots * SPHCluster::FRec::NF + SPHSimd::PAD);
+  clusters.acc.resize(slots * SPHCluster::NACC + SPHSimd::PAD);
+  clusters.g.resize((size_t) clusters.npairs() * w * w + SPHSimd::PAD);
+  cl_ncalls = neighbor->ncalls;
+  cl_prune = prune_count;
+  cl_nall = nall;
+  cl_builds++;
+  if (getenv("SPH_SLIP_CLUSTER_DEBUG"))
+    utils::logmesg(lmp, "clusters: spacing {} cut {} nc {} nco {} npairs {} slots/atom {:.3f} evaluated/atom {:.2f} extent {:.3g} x {:.3g}\n",
+                   spacing, cut_global + margin, clusters.nc, clusters.nco, clusters.npairs(),
+                   (double) clusters.nc * w / nall, (double) clusters.npairs() * w * w / nlocal, clusters.ext_x / spacing, clusters.ext_y / spacing);
+}
+
+// the records of adata (SIZE doubles per atom) into the clusters' structure
+// of arrays: NF fields, field f from record slot field[f], pad[f] for the
+// padding slots
+template <int NF, int SIZE>
+void PairSPHTVF::pack_clusters(const int (&field)[NF], const double (&pad)[NF])
+{
+  const int w = clusters.w;
+  double *rec = clusters.rec.data();
+  const int *atom_of = clusters.atom.data();
+  for (int c = 0; c < clusters.nc; c++) {
+    const int *at = atom_of + (size_t) c * w;
+    double *r = rec + (size_t) c * NF * w;
+    for (int l = 0; l < w; l++) {
+      const int i = at[l];
+      if (i >= 0) {
+        const double *a = adata + (bigint) i * SIZE;
+        for (int f = 0; f < NF; f++) r[f * w + l] = a[field[f]];
+      } else
+        for (int f = 0; f < NF; f++) r[f * w + l] = pad[f];
+    }
+  }
 }
 
 // add the accumulators to f and drho, and set the background force and the
@@ -1006,7 +1157,24 @@ void PairSPHTVF::continuity()
   const int nall = atom->nlocal + atom->nghost;
   if (dim == 2) gather_continuity<2>(nall);
   else gather_continuity<3>(nall);
-  if (simd_variant != SPHSimd::SCALAR) {
+  int on_clusters = 0;
+  if (simd_variant != SPHSimd::SCALAR && use_clusters()) {
+    // the cluster layout: each owned atom's sum complete on this rank
+    // (no reverse communication), dW/dr / r left for the force loop
+    update_clusters();
+    static constexpr int field[SPHCluster::CRec::NF] = {0, 1, 2, 3, 4, 5};    // CLayout<2>
+    const double pad[SPHCluster::CRec::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0.0, 0.0, eos.rho0, -1.0};
+    pack_clusters<SPHCluster::CRec::NF, CLayout<2>::SIZE>(field, pad);
+    SPHSimd::Args args;
+    simd_args(args);
+    const int w = clusters.w;
+    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * w, 0.0);
+    SPHSimd::cluster_continuity(simd_variant, args);
+    const double *ca = clusters.acc.data();
+    for (int c = 0; c < clusters.nco; c++)
+      for (int l = 0; l < clusters.nreal[c]; l++) rhosum[clusters.atom[(size_t) c * w + l]] += ca[(size_t) c * w + l];
+    on_clusters = 1;
+  } else if (simd_variant != SPHSimd::SCALAR) {
     // vectorised (bit-identical to eval_continuity)
     SPHSimd::Args args;
     simd_args(args);
@@ -1022,7 +1190,7 @@ void PairSPHTVF::continuity()
   }
 #undef SPH_TVF_CONT
   }
-  if (newton) {
+  if (newton && !on_clusters) {
     comm_mode = 1;
     comm_reverse = 1;
     SPHSlipCompat::reverse_comm(comm, this);
@@ -1033,7 +1201,10 @@ void PairSPHTVF::continuity()
   const int fluidbit = fix_tvf->groupbit;
   for (int i = 0; i < atom->nlocal; i++) drho[i] = (mask[i] & fluidbit) ? rhosum[i] : 0.0;
   // for this step's compute(): nothing moves in between (same step, same list)
-  gcache_valid = 1;
+  cl_g_valid = on_clusters;
+  cl_g_step = update->ntimestep;
+  cl_g_build = cl_builds;
+  gcache_valid = !on_clusters;
   gcache_step = update->ntimestep;
   gcache_build = neighbor->ncalls;
   gcache_prune = prune_count;
@@ -1245,5 +1416,5 @@ double PairSPHTVF::memory_usage()
 {
   return (double) nmax * (Layout<3>::SIZE + Layout<3>::ASIZE + 5) * sizeof(double) +
       (double) pl_nmax * (2 * sizeof(int) + sizeof(int *) + 3 * sizeof(double)) + (double) pl_pmax * sizeof(int) +
-      (double) bf_pairs.capacity() * sizeof(int);
+      (double) bf_pairs.capacity() * sizeof(int) + clusters.memory_usage() + (double) cl_fluid.capacity() * sizeof(int);
 }

@@ -18,6 +18,7 @@ PairStyle(sph/tvf,PairSPHTVF);
 #define LMP_PAIR_SPH_TVF_H
 
 #include "pair.h"
+#include "sph_cluster.h"
 #include "sph_eos.h"
 #include "sph_kernel.h"
 #include "sph_simd.h"
@@ -107,6 +108,9 @@ class PairSPHTVF : public Pair {
   void check_simd(int v, const char *val, const char *via);
   // simd/sum: as asked (-1: not given), and as run (1: ordered, 0: lanes)
   int simd_sum_request, simd_ordered;
+  // simd/layout: the 2D staged passes on LAMMPS' half list (0) or on
+  // clusters of W atoms (1, sph_cluster.h); as asked (-1: auto) and as run
+  int layout_request, layout_clusters;
 
   // the pairs every pass of this style and fix sph/tvf visit: LAMMPS' half
   // list pruned to cutoff + prune skin, without the boundary-boundary pairs
@@ -169,6 +173,17 @@ class PairSPHTVF : public Pair {
   void collect_boundary_pairs(const PairList &, const int *near);
   std::vector<int> bf_pairs;
   int bf_bits, bf_stale;
+
+  // the cluster layout: rebuilt with the list it covers (a LAMMPS build or
+  // a pruning), its dW/dr / r valid for the force loop of the continuity
+  // pass's step
+  SPHCluster::Clusters clusters;
+  bigint cl_ncalls, cl_prune, cl_builds, cl_g_step, cl_g_build;
+  int cl_nall, cl_g_valid;
+  std::vector<int> cl_fluid;
+  int use_clusters();
+  void update_clusters();
+  template <int NF, int SIZE> void pack_clusters(const int (&field)[NF], const double (&pad)[NF]);
 
   void allocate();
   void grow(int);

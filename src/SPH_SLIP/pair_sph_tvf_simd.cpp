@@ -8,6 +8,7 @@
 #include "pair_sph_tvf.h"
 
 #include "lmptype.h"
+#include "sph_cluster.h"
 #include "sph_kernel.h"
 #include "sph_simd.h"
 
@@ -50,4 +51,6 @@ SPH_SIMD_DISPATCH(continuity)
 SPH_SIMD_DISPATCH(force)
 SPH_SIMD_DISPATCH(density)
 SPH_SIMD_DISPATCH(prune)
+SPH_SIMD_DISPATCH(cluster_continuity)
+SPH_SIMD_DISPATCH(cluster_force)
 #undef SPH_SIMD_DISPATCH

@@ -122,6 +122,17 @@ namespace SPHSimd {
     int *pl_out, *pl_num;
     int *pl_bnear;    // per atom: a listed j has a bit of bbits (before the distance test)
     int **pl_first;
+    // the cluster layout (2D, sph_cluster.h): W atoms per cluster, the
+    // first nco owned; the pairs of owned cluster ci clist[cfirst[ci] ..
+    // cfirst[ci + 1]); records and accumulators (zeroed by the caller) per
+    // cluster, structure of arrays; dW/dr / r of every pair slot (W x W per
+    // cluster pair: written by the continuity pass, read by the force loop
+    // when use_cgs)
+    int nco;
+    const int *cnreal, *cfirst, *clist;
+    const double *crec;
+    double *cacc, *cgs;
+    int use_cgs;
   };
 
   // the staged continuity pass and the force loop (CONT = 0) in variant v
@@ -132,6 +143,9 @@ namespace SPHSimd {
   void force(int v, const Args &a);
   void density(int v, const Args &a);
   void prune(int v, const Args &a);
+  // the continuity pass and the force loop on the cluster layout (2D, lane sums)
+  void cluster_continuity(int v, const Args &a);
+  void cluster_force(int v, const Args &a);
 
 #if SPH_SIMD_X86
   // The thin vector wrappers: the width W, the double vector D, the mask M
@@ -154,6 +168,11 @@ namespace SPHSimd {
     static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) D sqrt(D x)
     {
       return (D) _mm256_sqrt_pd((__m256d) x);
+    }
+    // a lane of the mask is set
+    static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) bool any(M m)
+    {
+      return _mm256_movemask_pd((__m256d) m) != 0;
     }
     // 4 x 4 transpose of 4 unaligned row loads
     static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) void
@@ -231,6 +250,10 @@ namespace SPHSimd {
     {
       // the masked form: _mm512_sqrt_pd trips a false -Wmaybe-uninitialized in GCC 12
       return (D) _mm512_mask_sqrt_pd((__m512d) x, (__mmask8) 0xFF, (__m512d) x);
+    }
+    static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) bool any(M m)
+    {
+      return _mm512_test_epi64_mask((__m512i) m, (__m512i) m) != 0;
     }
     static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) __m512d
     rows2(const double *a, const double *b)

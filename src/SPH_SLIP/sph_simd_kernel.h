@@ -434,6 +434,219 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
 }
 
 /* ----------------------------------------------------------------------
+   the cluster layout (2D; sph_cluster.h). For each owned cluster ci and
+   each cluster cj of its list: the W atoms of cj one vector per field, the
+   atoms i of ci one at a time (broadcast). The sums of atom i stay per
+   lane until ci's list ends; those of cj are one vector per cluster pair,
+   added to cj's accumulators when cj is owned (a ghost cluster's atoms get
+   their sums on the rank that owns them, which evaluates the same pair).
+   Masks: the cutoff, the roles (boundary-boundary: nothing) and, for
+   ci == cj, each pair once (lane > i). The same terms as the list kernels
+   above, summed in another order.
+------------------------------------------------------------------------- */
+
+// DIFF: density diffusion (delta); the Args fields as locals (restrict):
+// the compiler would reload them after every store
+template <class K, int DIFF> static SPH_SIMD_FN void cluster_continuity_loop(const SPHSimd::Args &a)
+{
+  using R = SPHCluster::CRec;
+  constexpr int NF = R::NF;
+  const double cutsq = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, ddiff = a.ddiff;
+  const int nco = a.nco;
+  const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
+  const double *__restrict crec = a.crec;
+  double *__restrict cacc = a.cacc, *__restrict cgs = a.cgs;
+  const D lane = lanes(), z = D{};
+  const M every = lane >= 0.0;
+  for (int ci = 0; ci < nco; ci++) {
+    const double *I = crec + (long) ci * NF * W;
+    const int ni = cnreal[ci];    // the rest is padding
+    D Di[W];
+    for (int l = 0; l < W; l++) Di[l] = z;
+    const int pend = cfirst[ci + 1];
+    for (int p = cfirst[ci]; p < pend; p++) {
+      const int cj = clist[p];
+      const double *J = crec + (long) cj * NF * W;
+      const D jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
+      const D jvx = loadu(J + R::VX * W), jvy = loadu(J + R::VY * W);
+      const D jrho = loadu(J + R::RHO * W), jvol = loadu(J + R::VOL * W);
+      const M fluid_j = jvol > 0.0;
+      const D vol_j = vabs(jvol);
+      D Dj = z;
+      double *gp = cgs + (long) p * W * W;
+      const int diag = cj == ci;
+      // every slot of ci, the padding too (its pairs are all masked), so
+      // that the loop unrolls and the sums of i stay in registers; a
+      // boundary atom i sums too, into a slot the caller ignores
+#pragma GCC unroll 8
+      for (int li = 0; li < W; li++) {
+        const double vi = I[R::VOL * W + li], rho_i = I[R::RHO * W + li];
+        const double vol_i = fabs(vi);
+        const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
+        const D rsq = dx * dx + dy * dy;
+        // boundary-boundary: nothing; ci == cj: each pair once (lane > i)
+        const M valid = (rsq < cutsq) & (vi > 0.0 ? every : fluid_j) & (lane > (double) (diag ? li : -1));
+        // most rows of a cluster pair have no pair within the cutoff
+        // (about a fifth of the W x W pairs are): skip their arithmetic
+        if (!V::any(valid)) {
+          storeu(gp + li * W, z);
+          continue;
+        }
+        const D r = V::sqrt(rsq);
+        D g = dnorm * deriv(K(), r * hinv) / r;
+        g = valid ? g : z;
+        storeu(gp + li * W, g);
+        const D vce = ((I[R::VX * W + li] - jvx) * dx + (I[R::VY * W + li] - jvy) * dy) * g;
+        if (DIFF) {
+          const D dd = ddiff * (rho_i - jrho) * g;
+          Di[li] += vol_j * (rho_i * vce + dd);
+          const D tj = vol_i * (jrho * vce - dd);
+          Dj += fluid_j ? tj : z;
+        } else {
+          Di[li] += vol_j * (rho_i * vce);
+          const D tj = vol_i * (jrho * vce);
+          Dj += fluid_j ? tj : z;
+        }
+      }
+      if (cj < nco) {
+        double *aj = cacc + (long) cj * W;
+        storeu(aj, loadu(aj) + Dj);
+      }
+    }
+    double *ai = cacc + (long) ci * W;
+    for (int li = 0; li < ni; li++) {
+      double t = 0.0;
+      for (int l = 0; l < W; l++) t += Di[li][l];
+      ai[li] += t;
+    }
+  }
+}
+
+// CG: dW/dr / r from the continuity pass of this step (a.cgs), else computed
+template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHSimd::Args &a)
+{
+  using R = SPHCluster::FRec;
+  constexpr int NF = R::NF, NA = SPHCluster::NACC;
+  const double cutsq = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, pbg = a.pb, eta = a.eta_all;
+  const int nco = a.nco;
+  const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
+  const double *__restrict crec = a.crec, *__restrict cgs = a.cgs;
+  double *__restrict cacc = a.cacc;
+  const D lane = lanes(), z = D{};
+  const M every = lane >= 0.0;
+  for (int ci = 0; ci < nco; ci++) {
+    const double *I = crec + (long) ci * NF * W;
+    const int ni = cnreal[ci];
+    D Fx[W], Fy[W], Bx[W], By[W], Ti[W];
+    for (int l = 0; l < W; l++) Fx[l] = Fy[l] = Bx[l] = By[l] = Ti[l] = z;
+    const int pend = cfirst[ci + 1];
+    for (int p = cfirst[ci]; p < pend; p++) {
+      const int cj = clist[p];
+      const double *J = crec + (long) cj * NF * W;
+      const D jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
+      const D jvvx = loadu(J + R::VVX * W), jvvy = loadu(J + R::VVY * W);
+      const D jrvx = loadu(J + R::RVX * W), jrvy = loadu(J + R::RVY * W);
+      const D jdtx = loadu(J + R::DTX * W), jdty = loadu(J + R::DTY * W);
+      const D jrho = loadu(J + R::RHO * W), jp = loadu(J + R::P * W), jvol = loadu(J + R::VOL * W);
+      const M fluid_j = jvol > 0.0;
+      const D vol_j = vabs(jvol), volsq_j = vol_j * vol_j;
+      D Gx = z, Gy = z, Hx = z, Hy = z, Tj = z;
+      const double *gp = cgs + (long) p * W * W;
+      const int diag = cj == ci;
+      // every slot of ci, as in the continuity pass (padding: all masked)
+#pragma GCC unroll 8
+      for (int li = 0; li < W; li++) {
+        const double vi = I[R::VOL * W + li], rho_i = I[R::RHO * W + li], p_i = I[R::P * W + li];
+        const int fluid_i = vi > 0.0;
+        const double vol_i = fabs(vi), volsq_i = vol_i * vol_i;
+        const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
+        D g;
+        if (CG) {
+          g = loadu(gp + li * W);
+          if (!V::any(g != 0.0)) continue;    // no pair of this row within the cutoff
+        } else {
+          const D rsq = dx * dx + dy * dy;
+          const M valid = (rsq < cutsq) & (fluid_i ? every : fluid_j) & (lane > (double) (diag ? li : -1));
+          if (!V::any(valid)) continue;
+          const D r = V::sqrt(rsq);
+          g = dnorm * deriv(K(), r * hinv) / r;
+          g = valid ? g : z;
+        }
+        const D dti = I[R::DTX * W + li] * dx + I[R::DTY * W + li] * dy;
+        const D dtj = jdtx * dx + jdty * dy;
+        const D s = (volsq_i + volsq_j) * g;
+        const D pij = (jrho * p_i + rho_i * jp) / (rho_i + jrho);
+        const D sb = -pbg * s;
+        const D fx = s * (-pij * dx + eta * (I[R::VVX * W + li] - jvvx) + I[R::RVX * W + li] * dti + jrvx * dtj);
+        const D fy = s * (-pij * dy + eta * (I[R::VVY * W + li] - jvvy) + I[R::RVY * W + li] * dti + jrvy * dtj);
+        const D bx = sb * dx, by = sb * dy;
+        Fx[li] += fx;
+        Fy[li] += fy;
+        Bx[li] += bx;
+        By[li] += by;
+        // the lever torque of boundary atoms (accumulator slot 2)
+        const D tq = -0.5 * (dx * fy - dy * fx);
+        Ti[li] += fluid_i ? z : tq;
+        Tj += fluid_j ? z : tq;
+        Gx += fx;
+        Gy += fy;
+        Hx += bx;
+        Hy += by;
+      }
+      if (cj < nco) {
+        double *aj = cacc + (long) cj * NA * W;
+        storeu(aj, loadu(aj) - Gx);
+        storeu(aj + W, loadu(aj + W) - Gy);
+        storeu(aj + 2 * W, loadu(aj + 2 * W) + Tj);
+        storeu(aj + 3 * W, loadu(aj + 3 * W) - Hx);
+        storeu(aj + 4 * W, loadu(aj + 4 * W) - Hy);
+      }
+    }
+    double *ai = cacc + (long) ci * NA * W;
+    for (int li = 0; li < ni; li++) {
+      double fx = 0.0, fy = 0.0, t = 0.0, bx = 0.0, by = 0.0;
+      for (int l = 0; l < W; l++) {
+        fx += Fx[li][l];
+        fy += Fy[li][l];
+        t += Ti[li][l];
+        bx += Bx[li][l];
+        by += By[li][l];
+      }
+      ai[li] += fx;
+      ai[W + li] += fy;
+      ai[2 * W + li] += t;
+      ai[3 * W + li] += bx;
+      ai[4 * W + li] += by;
+    }
+  }
+}
+
+SPH_SIMD_FN void cluster_continuity(const SPHSimd::Args &a)
+{
+#define SPH_SIMD_CC(K) (a.ddiff != 0.0 ? cluster_continuity_loop<K, 1>(a) : cluster_continuity_loop<K, 0>(a))
+  switch (a.kernel) {
+    case SPHKernel::QUINTIC: SPH_SIMD_CC(SPHKernel::Quintic); break;
+    case SPHKernel::WENDLAND_C2: SPH_SIMD_CC(SPHKernel::WendlandC2); break;
+    default: SPH_SIMD_CC(SPHKernel::WendlandC4);
+  }
+#undef SPH_SIMD_CC
+}
+
+SPH_SIMD_FN void cluster_force(const SPHSimd::Args &a)
+{
+  switch (a.kernel) {
+    case SPHKernel::QUINTIC:
+      a.use_cgs ? cluster_force_loop<SPHKernel::Quintic, 1>(a) : cluster_force_loop<SPHKernel::Quintic, 0>(a);
+      break;
+    case SPHKernel::WENDLAND_C2:
+      a.use_cgs ? cluster_force_loop<SPHKernel::WendlandC2, 1>(a) : cluster_force_loop<SPHKernel::WendlandC2, 0>(a);
+      break;
+    default:
+      a.use_cgs ? cluster_force_loop<SPHKernel::WendlandC4, 1>(a) : cluster_force_loop<SPHKernel::WendlandC4, 0>(a);
+  }
+}
+
+/* ----------------------------------------------------------------------
    entry points of this target: kernel x dimension x newton (x gcache)
 ------------------------------------------------------------------------- */
 

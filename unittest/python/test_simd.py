@@ -2,7 +2,9 @@
 each variant this CPU runs (the others are skipped, with the reason)
 reproduces the scalar kernel over 1000 steps on a slip channel, on the
 flagship ellipse (b/dx 5, Re 10) and on periodic boxes in 2D and 3D (both
-kernel families, density diffusion, newton off, boundary atoms; 2 ranks);
+kernel families, density diffusion, newton off, boundary atoms; 2 ranks),
+on LAMMPS' half list (simd/layout list) and, in 2D, on clusters (simd/layout
+clusters: the same pairs in another order, so as lane sums);
 momentum of a periodic box is conserved to round-off as with the scalar
 kernel; a box whose atoms and ghosts fill LAMMPS' per-atom arrays exactly
 (nall = nmax) too; bad values of the keywords and of SPH_SLIP_SIMD stop with
@@ -52,7 +54,9 @@ def _why_not(variant):
 
 VARIANTS = [pytest.param(v, id=v, marks=pytest.mark.skipif(not runs_here(v), reason=_why_not(v)))
             for v in ("avx2", "avx512")]
-SUMS = ["lanes", "ordered"]
+# the sums of atom i per lane or in list order on the half list, or per lane
+# on the cluster layout (2D only)
+SUMS = ["lanes", "ordered", "clusters"]
 # what simd auto takes: the widest variant the CPU runs
 BEST = "avx512" if runs_here("avx512") else "avx2" if runs_here("avx2") else "scalar"
 
@@ -79,14 +83,22 @@ class _env:
                 os.environ[k] = v
 
 
+def layout_env(sum):
+    """The environment of a mode of SUMS: simd/sum and simd/layout."""
+    return dict(SPH_SLIP_SIMD_SUM="lanes" if sum == "clusters" else sum,
+                SPH_SLIP_SIMD_LAYOUT="clusters" if sum == "clusters" else "list")
+
+
 def run_variant(variant, deck, cwd, variables, np=1, sum="lanes"):
-    """Run a deck with the pair kernel forced through SPH_SLIP_SIMD and
-    SPH_SLIP_SIMD_SUM (for decks whose pair_style line has no simd keyword);
-    checks the log names the variant."""
+    """Run a deck with the pair kernel forced through SPH_SLIP_SIMD,
+    SPH_SLIP_SIMD_SUM and SPH_SLIP_SIMD_LAYOUT (for decks whose pair_style
+    line has no simd keywords); checks the log names the variant and the
+    layout."""
     cwd.mkdir(parents=True, exist_ok=True)
-    with _env(SPH_SLIP_SIMD=variant, SPH_SLIP_SIMD_SUM=sum):
+    with _env(SPH_SLIP_SIMD=variant, **layout_env(sum)):
         out = run_lmp(deck, cwd, variables, np=np)
     assert f"Pair sph/tvf: pair kernel {variant} (" in out, out[-2000:]
+    assert ("(simd/layout clusters)" in out) == (sum == "clusters"), out[-2000:]
     return out
 
 
@@ -100,7 +112,8 @@ def assert_same(ref, got, cols, what, sum):
         rel = np.abs(ref[:, c] - got[:, c]).max() / scale
         worst = max(worst, rel)
         assert rel <= RTOL, f"{what}: column {c} differs by {rel:.3e} relative"
-    print(f"\n{what} simd/sum {sum}: largest relative difference {worst:.2e}")
+    print(f"\n{what} {'simd/layout' if sum == 'clusters' else 'simd/sum'} {sum}: "
+          f"largest relative difference {worst:.2e}")
     if sum == "ordered":
         assert np.array_equal(ref, got), f"{what}: within {RTOL} but not identical with simd/sum ordered"
 
@@ -164,7 +177,16 @@ BOXES = {
     # a second viscosity for the fluid-boundary pairs: the vector force loop
     # looks eta up per lane (with one viscosity it takes a constant)
     "2d-quintic-two-viscosities-boundary": {"dim": 2, "slab": 1, "eta2": 0.05},
+    "2d-quintic-newton-off-boundary": {"dim": 2, "newton": "off", "slab": 1},
 }
+
+
+def cluster_skip(sum, params):
+    """The cluster layout runs 2D scenes with one viscosity."""
+    if sum == "clusters" and params.get("dim") == 3:
+        pytest.skip("the cluster layout is 2D only (3D stops with an error: test_cluster_layout_errors)")
+    if sum == "clusters" and params.get("eta2"):
+        pytest.skip("the cluster layout takes one viscosity (else an error: test_cluster_layout_errors)")
 
 
 def run_box(tmp_path, variant, scene, np=1, sum="lanes", **extra):
@@ -172,8 +194,11 @@ def run_box(tmp_path, variant, scene, np=1, sum="lanes", **extra):
     name, params = (scene, BOXES[scene]) if isinstance(scene, str) else scene
     wd = tmp_path / f"{variant}-{sum}-{name}-np{np}"
     wd.mkdir(parents=True, exist_ok=True)
-    out = run_lmp(BOX, wd, dict(params, simd=variant, sum=sum, **extra), np=np)
+    env = layout_env(sum)
+    with _env(SPH_SLIP_SIMD_LAYOUT=env["SPH_SLIP_SIMD_LAYOUT"]):
+        out = run_lmp(BOX, wd, dict(params, simd=variant, sum=env["SPH_SLIP_SIMD_SUM"], **extra), np=np)
     assert f"Pair sph/tvf: pair kernel {variant} (" in out
+    assert ("(simd/layout clusters)" in out) == (sum == "clusters")
     return out, np_load(wd / "state.dump")
 
 
@@ -185,6 +210,7 @@ def np_load(path):
 @pytest.mark.parametrize("sum", SUMS)
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_periodic_box_reproduces_scalar(tmp_path, variant, sum, scene):
+    cluster_skip(sum, BOXES[scene])
     _, ref = run_box(tmp_path, "scalar", scene)
     _, got = run_box(tmp_path, variant, scene, sum=sum)
     assert_same(ref, got, range(2, 8), f"box {scene} {variant}", sum)
@@ -216,7 +242,10 @@ def test_nall_equal_to_nmax_reproduces_scalar(tmp_path, lammps_module, variant, 
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_two_ranks_reproduce_scalar_on_two_ranks(tmp_path, variant, sum):
     """Ghost atoms of a neighbouring rank (newton on and off): 200 steps."""
-    for scene in ("2d-wendland-c2-delta-boundary", "3d-wendland-c4-newton-off-boundary"):
+    scenes = ("2d-wendland-c2-delta-boundary", "3d-wendland-c4-newton-off-boundary")
+    if sum == "clusters":    # 2D only
+        scenes = ("2d-wendland-c2-delta-boundary", "2d-quintic-newton-off-boundary")
+    for scene in scenes:
         _, ref = run_box(tmp_path, "scalar", scene, np=2, nsteps=200)
         _, got = run_box(tmp_path, variant, scene, np=2, nsteps=200, sum=sum)
         assert_same(ref, got, range(2, 8), f"box {scene} {variant}, 2 ranks", sum)
@@ -237,16 +266,22 @@ def _momentum(out, label):
 MOMENTUM_TOL = 1e-12
 
 
+@pytest.mark.parametrize("layout", ["list", "clusters"])
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("variant", [pytest.param("scalar", id="scalar")] + VARIANTS)
-def test_periodic_box_conserves_momentum(tmp_path, variant, dim):
+def test_periodic_box_conserves_momentum(tmp_path, variant, dim, layout):
+    """On clusters the force on i and on j of a pair are summed in other
+    orders, so each pair conserves momentum to round-off only, not to the
+    bit: the same bound holds."""
+    if layout == "clusters" and (variant == "scalar" or dim == 3):
+        pytest.skip("the cluster layout: a vector kernel in 2D")
     scene = "2d-quintic" if dim == 2 else "3d-quintic-boundary"
-    out, _ = run_box(tmp_path, variant, scene, slab=0)
+    out, _ = run_box(tmp_path, variant, scene, slab=0, sum="clusters" if layout == "clusters" else "lanes")
     p0, scale = _momentum(out, "momentum0")
     p1, _ = _momentum(out, "momentum1")
     assert abs(p0[0]) > 0.05 * scale    # a net momentum to keep
     drift = np.abs(p1 - p0).max() / scale
-    print(f"\nmomentum {dim}D {variant}: drift {drift:.2e} of sum |m v| over 1000 steps")
+    print(f"\nmomentum {dim}D {variant} {layout}: drift {drift:.2e} of sum |m v| over 1000 steps")
     assert drift <= MOMENTUM_TOL, f"momentum drift {drift:.3e} of sum |m v|"
 
 
@@ -272,6 +307,34 @@ def test_forcing_a_variant_the_cpu_lacks_stops(lammps_module, variant):
 ])
 def test_bad_simd_keyword_stops(lammps_module, bad, expect):
     expect_error(lammps_module, SETUP, bad, expect)
+
+
+@pytest.mark.parametrize("params,setting,expect", [
+    ({"dim": 3, "n": 6}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters: the cluster layout is 2D only (use list)"),
+    ({"dim": 2, "simd": "scalar"}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters needs a vector kernel (simd avx2 or avx512), not scalar"),
+    ({"dim": 2, "sum": "ordered"}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters sums per lane: not with simd/sum ordered"),
+    ({"dim": 2, "slab": 1, "eta2": 0.05}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
+     "Pair sph/tvf: simd/layout clusters needs one viscosity for every type pair"),
+    ({"dim": 2}, {"SPH_SLIP_SIMD_LAYOUT": "tiles"},
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT=tiles must be auto, list or clusters"),
+])
+def test_cluster_layout_errors(tmp_path, params, setting, expect):
+    """What the cluster layout cannot run stops with a message that names
+    the setting, before the first step."""
+    if not runs_here("avx2") and params.get("simd") != "scalar":
+        pytest.skip("no vector kernel on this CPU")
+    with _env(**setting):
+        with pytest.raises(RuntimeError) as err:
+            run_lmp(BOX, tmp_path, dict({"simd": BEST, "nsteps": 10}, **params))
+    assert expect in str(err.value)
+
+
+def test_bad_simd_layout_keyword_stops(lammps_module):
+    expect_error(lammps_module, SETUP, "pair_style sph/tvf 0.1 c 10 simd/layout tiles",
+                 "Pair style sph/tvf: simd/layout tiles must be auto, list or clusters")
 
 
 def test_simd_auto_takes_the_best_variant_and_logs_it(tmp_path):
