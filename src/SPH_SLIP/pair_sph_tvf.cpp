@@ -64,7 +64,7 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   simd_ordered = 0;
   layout_request = -1;
   layout_clusters = 0;
-  cl_ncalls = cl_prune = cl_g_step = cl_g_build = -1;
+  cl_ncalls = cl_g_step = cl_g_build = -1;
   cl_builds = 0;
   cl_nall = -1;
   cl_g_valid = 0;
@@ -287,8 +287,9 @@ void PairSPHTVF::init_style()
     if (simd_ordered < 0)
       error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD_SUM={} must be lanes or ordered", env);
   }
-  // simd/layout: the keyword, else SPH_SLIP_SIMD_LAYOUT, else auto (the
-  // list). Clusters: 2D, a vector kernel, lane sums
+  // simd/layout: the keyword, else SPH_SLIP_SIMD_LAYOUT, else auto:
+  // clusters where they run (2D, a vector kernel, lane sums, one viscosity
+  // for every type pair), else the list
   int layout = layout_request;
   const char *lfrom = "simd/layout";
   if (layout < 0) {
@@ -300,6 +301,10 @@ void PairSPHTVF::init_style()
         error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT={} must be auto, list or clusters", env);
     }
   }
+  if (layout < 0)
+    layout = domain->dimension == 2 && simd_variant != SPHSimd::SCALAR && !simd_ordered && one_viscosity();
+  else if (layout == 1 && !one_viscosity())
+    error->all(FLERR, "Pair sph/tvf: {} clusters needs one viscosity for every type pair; use list", lfrom);
   layout_clusters = layout == 1;
   if (layout_clusters) {
     if (domain->dimension != 2)
@@ -326,7 +331,10 @@ void PairSPHTVF::init_style()
   // skin (auto: 0.1 cutoff, 0.3 dx with the quintic kernel); with a skin
   // that small the list is rebuilt about as often as it would be pruned
   const double skin = neighbor->skin;
-  prune_skin = prune_request >= 0.0 ? prune_request : skin >= 0.2 * cut_global ? 0.1 * cut_global : 0.0;
+  // with the cluster layout the pair passes do not read the pruned list
+  // (only the boundary sums and the contact pass do): auto prunes nothing
+  prune_skin = prune_request >= 0.0 ? prune_request
+      : (!layout_clusters && skin >= 0.2 * cut_global) ? 0.1 * cut_global : 0.0;
   if (prune_request > skin)
     error->all(FLERR, "Pair style sph/tvf: prune skin {} exceeds the neighbor skin {}", prune_request, skin);
   prune_stale = 1;
@@ -334,7 +342,9 @@ void PairSPHTVF::init_style()
       ? fmt::format("Pair sph/tvf: the pair passes visit LAMMPS' list pruned to cutoff + {:.6g} "
                     "(neighbor skin {:.6g}), without the boundary-boundary pairs no pass reads\n", prune_skin, skin)
       : fmt::format("Pair sph/tvf: the pair passes visit LAMMPS' list as built ({})\n",
-                    prune_request == 0.0 ? "prune no" : "prune auto: the neighbor skin is below 0.2 cutoff");
+                    prune_request == 0.0 ? "prune no"
+                    : layout_clusters ? "prune auto: the cluster layout does not read a pruned list"
+                                      : "prune auto: the neighbor skin is below 0.2 cutoff");
   if (comm->me == 0 && prunemsg != prune_logged) utils::logmesg(lmp, prunemsg);
   prune_logged = prunemsg;
 }
@@ -768,48 +778,55 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
    the cluster layout (simd/layout clusters; sph_cluster.h)
 ------------------------------------------------------------------------- */
 
-// this step's staged passes run on clusters: asked for, and one viscosity
-// for every type pair (the cluster force loop has no per-pair lookup)
+// this step's staged passes run on clusters (the kicked density keeps the list)
 int PairSPHTVF::use_clusters()
 {
-  if (!layout_clusters || !staged) return 0;
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = 1; j <= atom->ntypes; j++)
-      if (eta[i][j] != eta[1][1])
-        error->all(FLERR, "Pair sph/tvf: simd/layout clusters needs one viscosity for every type pair "
-                   "(types {} {}: {} against {}); use simd/layout list", i, j, eta[i][j], eta[1][1]);
+  return layout_clusters && staged;
+}
+
+// one viscosity for every type pair, as init_one() will set them (the
+// cluster force loop has no per-pair lookup); called from init_style(),
+// before init_one(): the unset pairs are mixed here as there
+int PairSPHTVF::one_viscosity() const
+{
+  const int n = atom->ntypes;
+  double first = -1.0;
+  for (int i = 1; i <= n; i++)
+    for (int j = i; j <= n; j++) {
+      double e;
+      if (setflag[i][j]) e = eta[i][j];
+      else if (setflag[i][i] && setflag[j][j]) e = 2.0 * eta[i][i] * eta[j][j] / (eta[i][i] + eta[j][j]);
+      else return 0;    // init_one() stops with its own message
+      if (first < 0.0) first = e;
+      else if (e != first) return 0;
+    }
   return 1;
 }
 
-// rebuilt with the list it stands for: after a LAMMPS build, or a pruning
-// (which keeps every pair within the cutoff listed while no atom has moved
-// half the prune skin), with the same margin
+// rebuilt with LAMMPS' list (new atom indices; positions then, with
+// LAMMPS' skin as the margin: LAMMPS rebuilds before any atom has moved half
+// of it). Not with the pruned list: its more frequent rebuilds cost more
+// than the pairs they save here (doc/speed.rst, "The cluster layout")
 void PairSPHTVF::update_clusters()
 {
-  pairs();
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  if (cl_ncalls == neighbor->ncalls && cl_prune == prune_count && cl_nall == nall) return;
+  if (cl_ncalls == neighbor->ncalls && cl_nall == nall) return;
+  const int w = SPHSimd::width(simd_variant);
+  // the spacing of the particles, from the box's area per atom, sets the
+  // rows' height (two spacings)
   const int *mask = atom->mask, fbit = fix_tvf->groupbit;
   cl_fluid.resize(nall);
   for (int i = 0; i < nall; i++) cl_fluid[i] = (mask[i] & fbit) ? 1 : 0;
-  // the spacing of the particles, from the box's area per atom: it sets
-  // the columns' width (two spacings)
   const double spacing = sqrt(domain->xprd * domain->yprd / (double) MAX(atom->natoms, (bigint) 1));
-  const double margin = prune_skin > 0.0 ? prune_skin : neighbor->skin;
-  const int w = SPHSimd::width(simd_variant);
-  clusters.build(atom->x[0], cl_fluid.data(), nlocal, nall, w, spacing, cut_global + margin);
+  clusters.assign(atom->x[0], cl_fluid.data(), nlocal, nall, w, spacing);
+  clusters.pairs(atom->x[0], cut_global + neighbor->skin);
   const size_t slots = (size_t) clusters.nc * w;
   clusters.rec.resize(slots * SPHCluster::FRec::NF + SPHSimd::PAD);
   clusters.acc.resize(slots * SPHCluster::NACC + SPHSimd::PAD);
   clusters.g.resize((size_t) clusters.npairs() * w * w + SPHSimd::PAD);
   cl_ncalls = neighbor->ncalls;
-  cl_prune = prune_count;
   cl_nall = nall;
   cl_builds++;
-  if (getenv("SPH_SLIP_CLUSTER_DEBUG"))
-    utils::logmesg(lmp, "clusters: spacing {} cut {} nc {} nco {} npairs {} slots/atom {:.3f} evaluated/atom {:.2f} extent {:.3g} x {:.3g}\n",
-                   spacing, cut_global + margin, clusters.nc, clusters.nco, clusters.npairs(),
-                   (double) clusters.nc * w / nall, (double) clusters.npairs() * w * w / nlocal, clusters.ext_x / spacing, clusters.ext_y / spacing);
 }
 
 // the records of adata (SIZE doubles per atom) into the clusters' structure
@@ -1051,6 +1068,48 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
 void PairSPHTVF::density_summation()
 {
   if (atom->nmax > nmax) grow(atom->nmax);
+  const double *mass = atom->mass;
+  int one_mass = 1;
+  for (int t = 2; t <= atom->ntypes; t++)
+    if (mass[t] != mass[1]) one_mass = 0;
+  if (simd_variant != SPHSimd::SCALAR && one_mass && use_clusters()) {
+    // the cluster layout: each owned atom's sum complete on this rank, and
+    // dW/dr / r left for the force loop of this step
+    const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+    gather_continuity<2>(nall);
+    update_clusters();
+    static constexpr int field[SPHCluster::CRec::NF] = {0, 1, 2, 3, 4, 5};    // CLayout<2>
+    const double pad[SPHCluster::CRec::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0.0, 0.0, eos.rho0, -1.0};
+    pack_clusters<SPHCluster::CRec::NF, CLayout<2>::SIZE>(field, pad);
+    double w0, dw;
+    switch (kernel.type) {
+      case SPHKernel::QUINTIC: SPHKernel::Quintic::eval(0.0, w0, dw); break;
+      case SPHKernel::WENDLAND_C2: SPHKernel::WendlandC2::eval(0.0, w0, dw); break;
+      default: SPHKernel::WendlandC4::eval(0.0, w0, dw);
+    }
+    SPHSimd::Args args;
+    simd_args(args);
+    args.mass_all = mass[1];
+    const int w = clusters.w;
+    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * w, 0.0);
+    SPHSimd::cluster_density(simd_variant, args);
+    const double *ca = clusters.acc.data();
+    for (int c = 0; c < clusters.nco; c++)
+      for (int l = 0; l < clusters.nreal[c]; l++) {
+        const int i = clusters.atom[(size_t) c * w + l];
+        rhosum[i] = mass[1] * w0 + ca[(size_t) c * w + l];
+      }
+    const int *mask = atom->mask;
+    const int fluidbit = fix_tvf->groupbit;
+    double *rho = atom->rho;
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & fluidbit) rho[i] = kernel.wnorm * rhosum[i];
+    gcache_valid = 0;
+    cl_g_valid = 1;
+    cl_g_step = update->ntimestep;
+    cl_g_build = cl_builds;
+    return;
+  }
   if (simd_variant != SPHSimd::SCALAR) {
     // vectorised (bit-identical to eval_density with simd/sum ordered); it
     // leaves the force loop of this step the packed pairs, as continuity() does
@@ -1063,7 +1122,6 @@ void PairSPHTVF::density_summation()
       case SPHKernel::WENDLAND_C2: SPHKernel::WendlandC2::eval(0.0, w0, dw); break;
       default: SPHKernel::WendlandC4::eval(0.0, w0, dw);
     }
-    const double *mass = atom->mass;
     const int *type = atom->type;
     for (int i = 0; i < nlocal; i++) rhosum[i] = mass[type[i]] * w0;
     SPHSimd::Args args;

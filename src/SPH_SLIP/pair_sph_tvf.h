@@ -174,14 +174,14 @@ class PairSPHTVF : public Pair {
   std::vector<int> bf_pairs;
   int bf_bits, bf_stale;
 
-  // the cluster layout: rebuilt with the list it covers (a LAMMPS build or
-  // a pruning), its dW/dr / r valid for the force loop of the continuity
-  // pass's step
+  // the cluster layout: rebuilt with LAMMPS' list, its dW/dr / r valid for
+  // the force loop of the step of the continuity pass or density summation
   SPHCluster::Clusters clusters;
-  bigint cl_ncalls, cl_prune, cl_builds, cl_g_step, cl_g_build;
+  bigint cl_ncalls, cl_builds, cl_g_step, cl_g_build;
   int cl_nall, cl_g_valid;
   std::vector<int> cl_fluid;
   int use_clusters();
+  int one_viscosity() const;
   void update_clusters();
   template <int NF, int SIZE> void pack_clusters(const int (&field)[NF], const double (&pad)[NF]);
 

@@ -52,5 +52,6 @@ SPH_SIMD_DISPATCH(force)
 SPH_SIMD_DISPATCH(density)
 SPH_SIMD_DISPATCH(prune)
 SPH_SIMD_DISPATCH(cluster_continuity)
+SPH_SIMD_DISPATCH(cluster_density)
 SPH_SIMD_DISPATCH(cluster_force)
 #undef SPH_SIMD_DISPATCH

@@ -15,10 +15,11 @@ using namespace SPHCluster;
 // clusters of w consecutive atoms. Rows (bands in y, sorted along x) follow
 // the x-fastest order in which LAMMPS sorts its atoms, so that the atoms of
 // consecutive clusters lie close in memory
-void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, double rowh,
-                        double binw, int nrow, int nbin)
+void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, double binw,
+                        int nbin, int *rb)
 {
   const int n = hi - lo;
+  for (int r = 0; r <= nrow; r++) rb[r] = nc;
   if (n <= 0) return;
   const long nkey = (long) nrow * nbin;
   count.assign(nkey + 1, 0);
@@ -43,20 +44,31 @@ void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, d
       e++;
     for (int l = 0; l < w; l++) atom.push_back(m + l < e ? order[m + l] : -1);
     nreal.push_back(e - m);
+    row_of.push_back(row);
     nc++;
     m = e;
   }
+  // rb[r]: the first cluster of row r (rows without atoms: empty ranges)
+  {
+    int c = rb[0];
+    for (int r = 0; r <= nrow; r++) {
+      while (c < nc && row_of[c] < r) c++;
+      rb[r] = c;
+    }
+  }
 }
 
-void Clusters::build(const double *x, const int *fluid, int nlocal, int nall, int width,
-                     double spacing, double cut)
+void Clusters::assign(const double *x, const int *fluid, int nlocal, int nall, int width,
+                      double spacing)
 {
   w = width;
   nc = nco = 0;
   atom.clear();
   nreal.clear();
+  row_of.clear();
   first.assign(1, 0);
   list.clear();
+  nrow = 0;
   if (nall <= 0) return;
   double x0 = x[0], x1 = x[0], y0 = x[1], y1 = x[1];
   for (int i = 1; i < nall; i++) {
@@ -69,17 +81,32 @@ void Clusters::build(const double *x, const int *fluid, int nlocal, int nall, in
   // in a row: the order within a bin hardly matters). The edges sit half a
   // bin off the lowest atom: on a lattice, atoms on an edge would fall on
   // either side by round-off and leave rows of one and of three lines
-  const double rowh = 2.0 * spacing, binw = 0.5 * spacing;
+  rowh = 2.0 * spacing;
+  const double binw = 0.5 * spacing;
   const double ry0 = y0 - 0.5 * spacing, bx0 = x0 - 0.25 * spacing;
-  const int nrow = (int) ((y1 - ry0) / rowh) + 1, nbin = (int) ((x1 - bx0) / binw) + 1;
-  cut_rows(x, 0, nlocal, bx0, ry0, rowh, binw, nrow, nbin);
+  nrow = (int) ((y1 - ry0) / rowh) + 1;
+  const int nbin = (int) ((x1 - bx0) / binw) + 1;
+  rowbeg.assign(2 * ((size_t) nrow + 1), 0);
+  cut_rows(x, 0, nlocal, bx0, ry0, binw, nbin, &rowbeg[0]);
   nco = nc;
-  cut_rows(x, nlocal, nall, bx0, ry0, rowh, binw, nrow, nbin);
-
-  // bounding boxes, roles, the largest extent
-  bb.resize(4 * (size_t) nc);
+  cut_rows(x, nlocal, nall, bx0, ry0, binw, nbin, &rowbeg[nrow + 1]);
   has_fluid.assign(nc, 0);
-  double maxext = 0.0;
+  xs.resize(2 * (size_t) nc * w);
+  for (int c = 0; c < nc; c++)
+    for (int l = 0; l < nreal[c]; l++) {
+      const int i = atom[(size_t) c * w + l];
+      if (fluid[i]) has_fluid[c] = 1;
+      xs[2 * ((size_t) c * w + l)] = x[3 * (long) i];
+      xs[2 * ((size_t) c * w + l) + 1] = x[3 * (long) i + 1];
+    }
+}
+
+void Clusters::pairs(const double *x, double cut)
+{
+  // bounding boxes now, the largest x extent, and how far any atom has
+  // moved since assign()
+  bb.resize(4 * (size_t) nc);
+  double maxext = 0.0, drift2 = 0.0;
   ext_x = ext_y = 0.0;
   for (int c = 0; c < nc; c++) {
     double *b = &bb[4 * (size_t) c];
@@ -87,55 +114,60 @@ void Clusters::build(const double *x, const int *fluid, int nlocal, int nall, in
     b[1] = b[3] = -1e300;
     for (int l = 0; l < nreal[c]; l++) {
       const int i = atom[(size_t) c * w + l];
-      b[0] = std::min(b[0], x[3 * (long) i]);
-      b[1] = std::max(b[1], x[3 * (long) i]);
-      b[2] = std::min(b[2], x[3 * (long) i + 1]);
-      b[3] = std::max(b[3], x[3 * (long) i + 1]);
-      if (fluid[i]) has_fluid[c] = 1;
+      const double xi = x[3 * (long) i], yi = x[3 * (long) i + 1];
+      b[0] = std::min(b[0], xi);
+      b[1] = std::max(b[1], xi);
+      b[2] = std::min(b[2], yi);
+      b[3] = std::max(b[3], yi);
+      const double *x0 = &xs[2 * ((size_t) c * w + l)];
+      drift2 = std::max(drift2, (xi - x0[0]) * (xi - x0[0]) + (yi - x0[1]) * (yi - x0[1]));
     }
-    maxext = std::max(maxext, std::max(b[1] - b[0], b[3] - b[2]));
+    maxext = std::max(maxext, b[1] - b[0]);
     ext_x += b[1] - b[0];
     ext_y += b[3] - b[2];
   }
-  ext_x /= nc;
-  ext_y /= nc;
-
-  // the clusters in cells of the cutoff by their centres: two clusters
-  // within the cutoff have centres within cut + maxext in x and in y
-  const int ncx = (int) ((x1 - x0) / cut) + 1, ncy = (int) ((y1 - y0) / cut) + 1;
-  const int reach = (int) std::ceil((cut + maxext) / cut);
-  std::vector<int> cell(nc), cstart((size_t) ncx * ncy + 1, 0), corder(nc);
-  for (int c = 0; c < nc; c++) {
-    const double *b = &bb[4 * (size_t) c];
-    const int cx = std::min(ncx - 1, std::max(0, (int) ((0.5 * (b[0] + b[1]) - x0) / cut)));
-    const int cy = std::min(ncy - 1, std::max(0, (int) ((0.5 * (b[2] + b[3]) - y0) / cut)));
-    cell[c] = cy * ncx + cx;
-    cstart[cell[c] + 1]++;
-  }
-  for (long k = 0; k < (long) ncx * ncy; k++) cstart[k + 1] += cstart[k];
-  {
-    std::vector<int> fill(cstart.begin(), cstart.end() - 1);
-    for (int c = 0; c < nc; c++) corder[fill[cell[c]]++] = c;
-  }
+  if (nc) ext_x /= nc, ext_y /= nc;
+  // a cluster's atoms were in its row's band at assign() and have moved at
+  // most D since, so two atoms within the cutoff are in rows at most
+  // K = 1 + (2 D + cut) / rowh apart
+  const double drift = sqrt(drift2);
+  const int K = 1 + (int) ((2.0 * drift + cut) / rowh);
+  // each row's clusters (owned, then ghost) sorted by the low x of their
+  // boxes: those that can reach [xlo - cut, xhi + cut] are then one range,
+  // found by bisection (a box is at most maxext wide)
+  byx.resize(nc);
+  for (int c = 0; c < nc; c++) byx[c] = c;
+  for (int set = 0; set < 2; set++)
+    for (int r = 0; r < nrow; r++) {
+      const int *rb = &rowbeg[set * ((size_t) nrow + 1)];
+      std::sort(byx.begin() + rb[r], byx.begin() + rb[r + 1],
+                [this](int a, int b) { return bb[4 * (size_t) a] < bb[4 * (size_t) b]; });
+    }
   const double cutsq = cut * cut;
   first.assign(nco + 1, 0);
+  list.clear();
   for (int ci = 0; ci < nco; ci++) {
     first[ci] = (int) list.size();
     const double *bi = &bb[4 * (size_t) ci];
-    const int cx = cell[ci] % ncx, cy = cell[ci] / ncx;
-    for (int uy = std::max(0, cy - reach); uy <= std::min(ncy - 1, cy + reach); uy++)
-      for (int ux = std::max(0, cx - reach); ux <= std::min(ncx - 1, cx + reach); ux++) {
-        const int k = uy * ncx + ux;
-        for (int m = cstart[k]; m < cstart[k + 1]; m++) {
-          const int cj = corder[m];
+    const double lo = bi[0] - cut - maxext, hi = bi[1] + cut;
+    const int r = row_of[ci];
+    for (int set = 0; set < 2; set++) {
+      const int *rb = &rowbeg[set * ((size_t) nrow + 1)];
+      for (int rr = std::max(0, r - K); rr <= std::min(nrow - 1, r + K); rr++) {
+        auto from = std::lower_bound(byx.begin() + rb[rr], byx.begin() + rb[rr + 1], lo,
+                                     [this](int c, double v) { return bb[4 * (size_t) c] < v; });
+        for (auto it = from; it != byx.begin() + rb[rr + 1]; ++it) {
+          const int cj = *it;
+          const double *bj = &bb[4 * (size_t) cj];
+          if (bj[0] > hi) break;
           if (cj < nco && cj < ci) continue;    // owned pairs once
           if (!has_fluid[ci] && !has_fluid[cj]) continue;
-          const double *bj = &bb[4 * (size_t) cj];
           const double gx = std::max(0.0, std::max(bj[0] - bi[1], bi[0] - bj[1]));
           const double gy = std::max(0.0, std::max(bj[2] - bi[3], bi[2] - bj[3]));
           if (gx * gx + gy * gy < cutsq) list.push_back(cj);
         }
       }
+    }
     std::sort(list.begin() + first[ci], list.end());
   }
   first[nco] = (int) list.size();
@@ -145,5 +177,6 @@ double Clusters::memory_usage() const
 {
   return (double) (atom.capacity() + nreal.capacity() + first.capacity() + list.capacity() +
                    key.capacity() + order.capacity() + count.capacity()) * sizeof(int) +
-      (double) (rec.capacity() + acc.capacity() + g.capacity() + bb.capacity()) * sizeof(double);
+      (double) (row_of.capacity() + rowbeg.capacity() + byx.capacity()) * sizeof(int) +
+      (double) (rec.capacity() + acc.capacity() + g.capacity() + bb.capacity() + xs.capacity()) * sizeof(double);
 }

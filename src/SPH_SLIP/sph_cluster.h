@@ -56,21 +56,30 @@ namespace SPHCluster {
     std::vector<int> list;
     std::vector<double> rec, acc, g;    // records, accumulators, dW/dr / r per pair slot (w * w per cluster pair)
 
-    // x: atom->x[0] (3 per atom); fluid: per atom 1 if fluid. spacing: the
-    // particle spacing (the row height is two of them); cut: the list
-    // cutoff (the pair cutoff plus the margin the caller's rebuilds keep)
-    void build(const double *x, const int *fluid, int nlocal, int nall, int width, double spacing,
-               double cut);
+    // the clusters of the atoms: x is atom->x[0] (3 per atom), fluid per
+    // atom 1 if fluid, spacing the particle spacing (rows are two of them
+    // high). Valid while the atoms keep their indices (until LAMMPS
+    // rebuilds its lists)
+    void assign(const double *x, const int *fluid, int nlocal, int nall, int width, double spacing);
+    // the cluster pair list from the boxes of the clusters at positions x:
+    // every pair of atoms closer than cut is in a listed cluster pair
+    // (cut: the pair cutoff plus the margin the caller's rebuilds keep)
+    void pairs(const double *x, double cut);
     long npairs() const { return (long) list.size(); }
     double ext_x = 0.0, ext_y = 0.0;    // mean extent of the clusters' bounding boxes
     double memory_usage() const;
 
    private:
+    int nrow = 0;
+    double rowh = 0.0;
     std::vector<int> key, order, count;
-    std::vector<double> bb;    // per cluster: xlo, xhi, ylo, yhi
+    std::vector<int> row_of;    // per cluster: its row
+    std::vector<int> rowbeg;    // first cluster of each row: owned rows (nrow + 1), then ghost rows
+    std::vector<int> byx;       // each row's clusters by the low x of their boxes
+    std::vector<double> bb;     // per cluster: xlo, xhi, ylo, yhi
+    std::vector<double> xs;     // per slot: x, y at assign()
     std::vector<char> has_fluid;
-    void cut_rows(const double *x, int lo, int hi, double x0, double y0, double rowh, double binw,
-                  int nrow, int nbin);
+    void cut_rows(const double *x, int lo, int hi, double x0, double y0, double binw, int nbin, int *rb);
   };
 
 }    // namespace SPHCluster

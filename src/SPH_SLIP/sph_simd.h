@@ -143,8 +143,10 @@ namespace SPHSimd {
   void force(int v, const Args &a);
   void density(int v, const Args &a);
   void prune(int v, const Args &a);
-  // the continuity pass and the force loop on the cluster layout (2D, lane sums)
+  // the continuity pass, the density summation (one mass for every type)
+  // and the force loop on the cluster layout (2D, lane sums)
   void cluster_continuity(int v, const Args &a);
+  void cluster_density(int v, const Args &a);
   void cluster_force(int v, const Args &a);
 
 #if SPH_SIMD_X86

@@ -522,6 +522,68 @@ template <class K, int DIFF> static SPH_SIMD_FN void cluster_continuity_loop(con
   }
 }
 
+// density summation (PairSPHTVF::density_summation): the sums of m w_ij
+// of every pair within the cutoff (one mass for every type: a.mass_all), and
+// dW/dr / r of the pairs the force loop evaluates, as the continuity pass
+// leaves them
+template <class K> static SPH_SIMD_FN void cluster_density_loop(const SPHSimd::Args &a)
+{
+  using R = SPHCluster::CRec;
+  constexpr int NF = R::NF;
+  const double cutsq = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, m = a.mass_all;
+  const int nco = a.nco;
+  const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
+  const double *__restrict crec = a.crec;
+  double *__restrict cacc = a.cacc, *__restrict cgs = a.cgs;
+  const D lane = lanes(), z = D{};
+  const M every = lane >= 0.0;
+  for (int ci = 0; ci < nco; ci++) {
+    const double *I = crec + (long) ci * NF * W;
+    const int ni = cnreal[ci];
+    D Si[W];
+    for (int l = 0; l < W; l++) Si[l] = z;
+    const int pend = cfirst[ci + 1];
+    for (int p = cfirst[ci]; p < pend; p++) {
+      const int cj = clist[p];
+      const double *J = crec + (long) cj * NF * W;
+      const D jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W), jvol = loadu(J + R::VOL * W);
+      const M fluid_j = jvol > 0.0;
+      D Sj = z;
+      double *gp = cgs + (long) p * W * W;
+      const int diag = cj == ci;
+#pragma GCC unroll 8
+      for (int li = 0; li < W; li++) {
+        const double vi = I[R::VOL * W + li];
+        const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
+        const D rsq = dx * dx + dy * dy;
+        const M within = (rsq < cutsq) & (lane > (double) (diag ? li : -1));
+        if (!V::any(within)) {
+          storeu(gp + li * W, z);
+          continue;
+        }
+        const D r = V::sqrt(rsq), q = r * hinv;
+        const D w = within ? value(K(), q) : z;
+        const M valid = within & (vi > 0.0 ? every : fluid_j);
+        D g = dnorm * deriv(K(), q) / r;
+        g = valid ? g : z;
+        storeu(gp + li * W, g);
+        Si[li] += m * w;
+        Sj += m * w;
+      }
+      if (cj < nco) {
+        double *aj = cacc + (long) cj * W;
+        storeu(aj, loadu(aj) + Sj);
+      }
+    }
+    double *ai = cacc + (long) ci * W;
+    for (int li = 0; li < ni; li++) {
+      double t = 0.0;
+      for (int l = 0; l < W; l++) t += Si[li][l];
+      ai[li] += t;
+    }
+  }
+}
+
 // CG: dW/dr / r from the continuity pass of this step (a.cgs), else computed
 template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHSimd::Args &a)
 {
@@ -630,6 +692,15 @@ SPH_SIMD_FN void cluster_continuity(const SPHSimd::Args &a)
     default: SPH_SIMD_CC(SPHKernel::WendlandC4);
   }
 #undef SPH_SIMD_CC
+}
+
+SPH_SIMD_FN void cluster_density(const SPHSimd::Args &a)
+{
+  switch (a.kernel) {
+    case SPHKernel::QUINTIC: cluster_density_loop<SPHKernel::Quintic>(a); break;
+    case SPHKernel::WENDLAND_C2: cluster_density_loop<SPHKernel::WendlandC2>(a); break;
+    default: cluster_density_loop<SPHKernel::WendlandC4>(a);
+  }
 }
 
 SPH_SIMD_FN void cluster_force(const SPHSimd::Args &a)

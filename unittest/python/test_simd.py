@@ -317,7 +317,7 @@ def test_bad_simd_keyword_stops(lammps_module, bad, expect):
     ({"dim": 2, "sum": "ordered"}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
      "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters sums per lane: not with simd/sum ordered"),
     ({"dim": 2, "slab": 1, "eta2": 0.05}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
-     "Pair sph/tvf: simd/layout clusters needs one viscosity for every type pair"),
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters needs one viscosity for every type pair; use list"),
     ({"dim": 2}, {"SPH_SLIP_SIMD_LAYOUT": "tiles"},
      "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT=tiles must be auto, list or clusters"),
 ])
