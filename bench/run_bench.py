@@ -3,7 +3,7 @@
 same scene, in one invocation, on 1 and 2 MPI ranks.
 
     /usr/bin/python3 bench/run_bench.py [--steps 1000] [--ranks 1 2] [--cases fluid channel ellipse]
-                                        [--simd scalar avx2 avx512]
+                                        [--simd scalar avx2 avx512] [--layout list clusters]
 
 Prints ns per atom per step (wall time of the timed run / (steps x atoms),
 the fastest of --repeat interleaved runs),
@@ -12,7 +12,9 @@ bench/results/<case>.csv.  Needs build/env.sh (cmake/build.sh).
 
 --simd runs the SPH_SLIP deck once per pair kernel variant (SPH_SLIP_SIMD;
 variants this CPU lacks are left out), interleaved with the others, and
-prints each variant's ratio to LAMMPS and to the scalar kernel."""
+prints each variant's ratio to LAMMPS and to the scalar kernel. --layout
+does the same for the layouts of the 2D vector passes (SPH_SLIP_SIMD_LAYOUT:
+LAMMPS' half list or clusters; pair_style sph/tvf simd/layout)."""
 import argparse
 import csv
 import datetime
@@ -78,9 +80,12 @@ def cpu_times():
 def run(deck, scene, ranks, steps, simd=None, extra=None, cpu=None):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     if simd:
-        env["SPH_SLIP_SIMD"] = simd[0]
+        if simd[0]:
+            env["SPH_SLIP_SIMD"] = simd[0]
         if simd[1]:
             env["SPH_SLIP_SIMD_SUM"] = simd[1]
+        if len(simd) > 2 and simd[2]:
+            env["SPH_SLIP_SIMD_LAYOUT"] = simd[2]
     # a 1-rank run (lmp without mpirun) on the core given: the virtual cores
     # of one guest can differ in speed by 1.5 times (bench/README.md), so the
     # codes of a comparison must run on the same one; the child inherits it
@@ -124,6 +129,9 @@ def main():
                     help="run SPH_SLIP with each of these pair kernel variants (SPH_SLIP_SIMD)")
     ap.add_argument("--sum", nargs="+", choices=["lanes", "ordered"], default=["lanes"],
                     help="with --simd: the simd/sum modes of the vector variants (SPH_SLIP_SIMD_SUM)")
+    ap.add_argument("--layout", nargs="+", choices=["auto", "list", "clusters"],
+                    help="run SPH_SLIP with each of these layouts of the 2D vector passes "
+                         "(SPH_SLIP_SIMD_LAYOUT); with --simd, each variant with each")
     ap.add_argument("--by", choices=["wall", "cpu"], default="wall",
                     help="keep the fastest run and form the ratios by wall time or by the loop's CPU time "
                          "(wall x LAMMPS' CPU use: steadier on a host shared with other jobs)")
@@ -153,16 +161,22 @@ def main():
         # code -> (deck, SPH_SLIP_SIMD)
         decks = {}
         for code, deck in decks0.items():
-            if code == "sph_slip" and variants:
+            if code != "sph_slip":
+                decks[code] = (deck, None)
+                continue
+            for lay in args.layout or [None]:
+                tail = f"/{lay}" if lay else ""
+                if not variants:
+                    decks[f"sph_slip{tail}"] = (deck, (None, None, lay) if lay else None)
                 for v in variants:
-                    if v in ("scalar", "auto") :
-                        decks[f"sph_slip/{v}"] = (deck, (v, None))
+                    if v == "scalar" and lay == "clusters":
+                        continue    # clusters need a vector kernel
+                    if v in ("scalar", "auto"):
+                        decks[f"sph_slip/{v}{tail}"] = (deck, (v, None, lay))
                     else:
                         for sm in args.sum:
-                            name = f"sph_slip/{v}" + ("" if sm == "lanes" else "/ordered")
-                            decks[name] = (deck, (v, sm))
-            else:
-                decks[code] = (deck, None)
+                            name = f"sph_slip/{v}" + ("" if sm == "lanes" else "/ordered") + tail
+                            decks[name] = (deck, (v, sm, lay))
         rows = []
         for ranks in args.ranks:
             best = {}

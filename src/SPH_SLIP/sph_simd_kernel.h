@@ -639,8 +639,15 @@ template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHS
         const D s = (volsq_i + volsq_j) * g;
         const D pij = (jrho * p_i + rho_i * jp) / (rho_i + jrho);
         const D sb = -pbg * s;
-        const D fx = s * (-pij * dx + eta * (I[R::VVX * W + li] - jvvx) + I[R::RVX * W + li] * dti + jrvx * dtj);
-        const D fy = s * (-pij * dy + eta * (I[R::VVY * W + li] - jvvy) + I[R::RVY * W + li] * dti + jrvy * dtj);
+        // the lanes without a pair (g = 0) are zeroed, not just multiplied
+        // by zero: between two boundary atoms, which the list never pairs,
+        // pij can be inf / inf (a body's extrapolated pressure under an
+        // absurd force) and 0 * NaN would reach the sums
+        const M live = g != 0.0;
+        D fx = s * (-pij * dx + eta * (I[R::VVX * W + li] - jvvx) + I[R::RVX * W + li] * dti + jrvx * dtj);
+        D fy = s * (-pij * dy + eta * (I[R::VVY * W + li] - jvvy) + I[R::RVY * W + li] * dti + jrvy * dtj);
+        fx = live ? fx : z;
+        fy = live ? fy : z;
         const D bx = sb * dx, by = sb * dy;
         Fx[li] += fx;
         Fy[li] += fy;

@@ -12,6 +12,9 @@ must be identical, bit for bit, to the same run on LAMMPS' list as built
 order). The runs must prune more often than LAMMPS builds, or the
 displacement trigger is not tested. Every kernel variant the CPU runs, newton
 on and off, density staged and kicked, body-wall contact, 1 and 2 ranks.
+These runs take LAMMPS' half list (simd/layout list: ordered sums, or the
+environment below); the cluster layout of the 2D vector passes does not
+read the pruned list, and its prune auto prunes nothing (the last tests).
 """
 import re
 
@@ -90,16 +93,23 @@ def test_prunings_are_counted_per_run_also_without_setup(tmp_path):
     seg = tmp_path / "in.segments"
     seg.write_text(CHANNEL_DECK.read_text() + "run             150 pre no post no\n" * 2)
     base = {"common": CHANNEL, "skinfac": 1.0}
-    one = [int(n) for n in PRUNINGS.findall(run_lmp(CHANNEL_DECK, tmp_path / "one", dict(base, nsteps=600)))]
-    three = [int(n) for n in PRUNINGS.findall(run_lmp(seg, tmp_path / "three", dict(base, nsteps=300)))]
+    with _env(SPH_SLIP_SIMD_LAYOUT="list"):
+        one = [int(n) for n in PRUNINGS.findall(run_lmp(CHANNEL_DECK, tmp_path / "one", dict(base, nsteps=600)))]
+        three = [int(n) for n in PRUNINGS.findall(run_lmp(seg, tmp_path / "three", dict(base, nsteps=300)))]
     assert len(one) == 1 and len(three) == 3 and min(three) > 0, (one, three)
     assert sum(three) == one[0], (one, three)
 
 
 def test_prune_auto_only_with_a_skin_that_pays(tmp_path):
     """auto prunes to 0.1 cutoff only when the neighbor skin is at least
-    0.2 cutoff; an explicit prune skin is taken as given."""
+    0.2 cutoff (on LAMMPS' half list); an explicit prune skin is taken as
+    given."""
     base = {"common": CHANNEL, "nsteps": 20}
+    with _env(SPH_SLIP_SIMD_LAYOUT="list"):
+        _prune_auto_runs(tmp_path, base)
+
+
+def _prune_auto_runs(tmp_path, base):
     out = run_lmp(CHANNEL_DECK, tmp_path / "small", dict(base, skinfac=0.3))
     assert "as built (prune auto: the neighbor skin is below 0.2 cutoff)" in out
     out = run_lmp(CHANNEL_DECK, tmp_path / "large", dict(base, skinfac=1.0))
@@ -118,6 +128,28 @@ def test_prune_auto_only_with_a_skin_that_pays(tmp_path):
 ])
 def test_bad_prune_keyword_stops(lammps_module, bad, expect):
     expect_error(lammps_module, SETUP, bad, expect)
+
+
+@pytest.mark.skipif(not runs_here("avx2"), reason="the cluster layout needs a vector kernel")
+def test_cluster_layout_prunes_nothing_by_default_and_a_given_prune_changes_nothing(tmp_path):
+    """simd/layout clusters: the pair passes loop over clusters, so prune
+    auto prunes nothing (logged). A given prune skin still prunes the list
+    that the boundary sums and the contact pass visit; they add the same
+    terms in the same order, and the cluster passes do not depend on it, so
+    the run is the same bit for bit (lane sums: both runs take the same
+    order). The pressed ellipse has boundary sums and body-wall contact."""
+    deck, variables, out_file = SCENES["pressed-ellipse"]
+    runs = {}
+    for prune in ("auto", "0.03"):
+        wd = tmp_path / f"clusters-{prune}"
+        with _env(SPH_SLIP_SIMD=BEST, SPH_SLIP_SIMD_SUM="lanes", SPH_SLIP_SIMD_LAYOUT="clusters"):
+            out = run_lmp(deck, wd, dict(variables, skinfac=1.0, prune=prune))
+        assert "(simd/layout clusters)" in out
+        runs[prune] = (out, (wd / out_file).read_bytes())
+    assert "as built (prune auto: the cluster layout does not read a pruned list)" in runs["auto"][0]
+    assert "pruned to cutoff + 0.03" in runs["0.03"][0]
+    assert int(PRUNINGS.findall(runs["0.03"][0])[-1]) > 0
+    assert runs["auto"][1] == runs["0.03"][1]
 
 
 def test_prune_skin_beyond_the_neighbor_skin_stops(tmp_path):
