@@ -68,6 +68,7 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   cl_builds = 0;
   cl_nall = -1;
   cl_g_valid = 0;
+  cl_stale = 1;
   simd_cj = simd_cnum = nullptr;
   simd_cg = nullptr;
   simd_cmax = 0;
@@ -301,10 +302,20 @@ void PairSPHTVF::init_style()
         error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT={} must be auto, list or clusters", env);
     }
   }
+  // the cluster list has no neigh_modify exclusions or include group, and
+  // the kicked density's force loop is the scalar one on the list
+  // (Neighbor::exclude is set later, in neighbor->init(): read the lists)
+  const int listonly = neighbor->nex_type || neighbor->nex_group || neighbor->nex_mol || neighbor->includegroup;
   if (layout < 0)
-    layout = domain->dimension == 2 && simd_variant != SPHSimd::SCALAR && !simd_ordered && one_viscosity();
+    layout = domain->dimension == 2 && simd_variant != SPHSimd::SCALAR && !simd_ordered && one_viscosity() &&
+        fix_tvf->staged && !listonly;
   else if (layout == 1 && !one_viscosity())
     error->all(FLERR, "Pair sph/tvf: {} clusters needs one viscosity for every type pair; use list", lfrom);
+  else if (layout == 1 && !fix_tvf->staged)
+    error->all(FLERR, "Pair sph/tvf: {} clusters: fix sph/tvf density kicked loops over the list; use list", lfrom);
+  else if (layout == 1 && listonly)
+    error->all(FLERR, "Pair sph/tvf: {} clusters does not apply neigh_modify exclude or include; use list",
+               lfrom);
   layout_clusters = layout == 1;
   if (layout_clusters) {
     if (domain->dimension != 2)
@@ -314,7 +325,7 @@ void PairSPHTVF::init_style()
     if (simd_ordered)
       error->all(FLERR, "Pair sph/tvf: {} clusters sums per lane: not with simd/sum ordered", lfrom);
   }
-  cl_ncalls = -1;
+  cl_stale = 1;
   cl_g_valid = 0;
   const int logkey = simd_variant + 8 * simd_ordered + 64 * layout_clusters;
   if (logkey != simd_logged && comm->me == 0)
@@ -498,6 +509,16 @@ void PairSPHTVF::prune()
   prune_count++;
 }
 
+// fix sph/tvf: LAMMPS built its list (post_neighbor, also in setup and a
+// minimisation). The clusters are made now, at the positions of that build,
+// which the Verlet argument of their margin (LAMMPS' skin) counts from
+void PairSPHTVF::list_rebuilt()
+{
+  prune_stale = bf_stale = 1;
+  cl_stale = 1;
+  if (use_clusters()) update_clusters();
+}
+
 const std::vector<int> &PairSPHTVF::boundary_pairs(int bbits)
 {
   const PairList &pl = pairs();
@@ -599,8 +620,14 @@ void PairSPHTVF::compute(int eflag, int vflag)
   // off LAMMPS asks for the per-pair tally on every thermo and dump step
   // (its thermo_press), so there the output still selects the scalar loop.
   const int simd_force = staged && simd_variant != SPHSimd::SCALAR && !vflag_either;
-  if (simd_force && use_clusters()) {
-    update_clusters();
+  // one viscosity, as init_style() found; a fix adapt may have changed one
+  // pair since: then this step takes the list
+  int eta_one = 1;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = 1; j <= atom->ntypes; j++)
+      if (eta[i][j] != eta[1][1]) eta_one = 0;
+  if (use_clusters()) update_clusters();    // with the positions of LAMMPS' build (see list_rebuilt)
+  if (simd_force && eta_one && use_clusters()) {
     using L = Layout<2>;
     using R = SPHCluster::FRec;
     static constexpr int field[R::NF] = {L::X, L::X + 1, L::VVISC, L::VVISC + 1, L::RV, L::RV + 1,
@@ -810,14 +837,20 @@ int PairSPHTVF::one_viscosity() const
 void PairSPHTVF::update_clusters()
 {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  if (cl_ncalls == neighbor->ncalls && cl_nall == nall) return;
+  if (!cl_stale && cl_ncalls == neighbor->ncalls && cl_nall == nall) return;
   const int w = SPHSimd::width(simd_variant);
-  // the spacing of the particles, from the box's area per atom, sets the
-  // rows' height (two spacings)
-  const int *mask = atom->mask, fbit = fix_tvf->groupbit;
+  const int *mask = atom->mask, *type = atom->type, fbit = fix_tvf->groupbit;
   cl_fluid.resize(nall);
   for (int i = 0; i < nall; i++) cl_fluid[i] = (mask[i] & fbit) ? 1 : 0;
-  const double spacing = sqrt(domain->xprd * domain->yprd / (double) MAX(atom->natoms, (bigint) 1));
+  // the particle spacing sets the rows' height (two spacings): the square
+  // root of the mean volume m / rho0 of the owned fluid atoms (a 2D mass is
+  // per unit depth), else the box's area per atom
+  double vsum = 0.0;
+  int nf = 0;
+  for (int i = 0; i < nlocal; i++)
+    if (cl_fluid[i]) vsum += atom->mass[type[i]] / eos.rho0, nf++;
+  const double spacing = nf ? sqrt(vsum / nf)
+                            : sqrt(domain->xprd * domain->yprd / (double) MAX(atom->natoms, (bigint) 1));
   clusters.assign(atom->x[0], cl_fluid.data(), nlocal, nall, w, spacing);
   clusters.pairs(atom->x[0], cut_global + neighbor->skin);
   const size_t slots = (size_t) clusters.nc * w;
@@ -826,6 +859,7 @@ void PairSPHTVF::update_clusters()
   clusters.g.resize((size_t) clusters.npairs() * w * w + SPHSimd::PAD);
   cl_ncalls = neighbor->ncalls;
   cl_nall = nall;
+  cl_stale = 0;
   cl_builds++;
 }
 

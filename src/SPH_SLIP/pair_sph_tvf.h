@@ -126,7 +126,7 @@ class PairSPHTVF : public Pair {
   };
   const PairList &pairs();
   // fix sph/tvf: after LAMMPS built the list (post_neighbor) or at init
-  void list_rebuilt() { prune_stale = bf_stale = 1; }
+  void list_rebuilt();
   // the pairs (b, f) of pairs() with b in the groups bbits and f fluid, in
   // list order, flattened; with newton off only those with b owned (fix
   // sph/tvf's boundary sums). Collected while pruning.
@@ -178,7 +178,7 @@ class PairSPHTVF : public Pair {
   // the force loop of the step of the continuity pass or density summation
   SPHCluster::Clusters clusters;
   bigint cl_ncalls, cl_builds, cl_g_step, cl_g_build;
-  int cl_nall, cl_g_valid;
+  int cl_nall, cl_g_valid, cl_stale;
   std::vector<int> cl_fluid;
   int use_clusters();
   int one_viscosity() const;

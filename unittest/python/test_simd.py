@@ -332,6 +332,30 @@ def test_cluster_layout_errors(tmp_path, params, setting, expect):
     assert expect in str(err.value)
 
 
+@pytest.mark.parametrize("edit,expect", [
+    (("sph/tvf reset 10", "sph/tvf reset 10 density kicked"),
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters: fix sph/tvf density kicked loops over the list; use list"),
+    (("neigh_modify    every 1", "neigh_modify    exclude type 1 2 every 1"),
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters does not apply neigh_modify exclude or include; use list"),
+])
+@pytest.mark.skipif(not runs_here("avx2"), reason="no vector kernel on this CPU")
+def test_cluster_layout_errors_of_the_fix_and_the_list(tmp_path, edit, expect):
+    """The kicked density (its force loop is the scalar one) and neighbour
+    exclusions (the cluster list has none) stop with clusters asked for;
+    with auto they take the list, which the log says."""
+    deck = tmp_path / "in.box"
+    text = BOX.read_text()
+    assert edit[0] in text
+    deck.write_text(text.replace(edit[0], edit[1]))
+    with _env(SPH_SLIP_SIMD_LAYOUT="clusters"):
+        with pytest.raises(RuntimeError) as err:
+            run_lmp(deck, tmp_path / "clusters", {"simd": BEST, "nsteps": 10, "slab": 1})
+    assert expect in str(err.value)
+    with _env(SPH_SLIP_SIMD_LAYOUT=None):
+        out = run_lmp(deck, tmp_path / "auto", {"simd": BEST, "nsteps": 10, "slab": 1})
+    assert f"Pair sph/tvf: pair kernel {BEST} (" in out and "(simd/layout clusters)" not in out
+
+
 def test_bad_simd_layout_keyword_stops(lammps_module):
     expect_error(lammps_module, SETUP, "pair_style sph/tvf 0.1 c 10 simd/layout tiles",
                  "Pair style sph/tvf: simd/layout tiles must be auto, list or clusters")
