@@ -445,131 +445,38 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
    above, summed in another order.
 ------------------------------------------------------------------------- */
 
-// DIFF: density diffusion (delta); the Args fields as locals (restrict):
-// the compiler would reload them after every store
-template <class K, int DIFF> static SPH_SIMD_FN void cluster_continuity_loop(const SPHSimd::Args &a)
+// The two passes with one sum per atom (continuity, density summation)
+// share the loop over the cluster pairs, cluster_sum_loop<P>. The pass P
+// loads the fields of cluster j it needs (load) and evaluates one row, atom
+// i of cluster i against the W atoms of cluster j (row): it adds to the sum
+// of i (per lane) and of the atoms j, and stores dW/dr / r of the row for
+// the force loop. The Args fields are read into local (restrict) pointers:
+// the compiler would reload them after every store.
+template <class P> static SPH_SIMD_FN void cluster_sum_loop(const SPHSimd::Args &a, P &pass)
 {
-  using R = SPHCluster::CRec;
-  constexpr int NF = R::NF;
-  const double cutsq = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, ddiff = a.ddiff;
+  constexpr int NF = SPHCluster::CRec::NF;
   const int nco = a.nco;
   const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
   const double *__restrict crec = a.crec;
   double *__restrict cacc = a.cacc, *__restrict cgs = a.cgs;
-  const D lane = lanes(), z = D{};
-  const M every = lane >= 0.0;
+  const D z = D{};
   for (int ci = 0; ci < nco; ci++) {
     const double *I = crec + (long) ci * NF * W;
     const int ni = cnreal[ci];    // the rest is padding
-    D Di[W];
-    for (int l = 0; l < W; l++) Di[l] = z;
+    D Si[W];
+    for (int l = 0; l < W; l++) Si[l] = z;
     const int pend = cfirst[ci + 1];
     for (int p = cfirst[ci]; p < pend; p++) {
       const int cj = clist[p];
-      const double *J = crec + (long) cj * NF * W;
-      const D jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
-      const D jvx = loadu(J + R::VX * W), jvy = loadu(J + R::VY * W);
-      const D jrho = loadu(J + R::RHO * W), jvol = loadu(J + R::VOL * W);
-      const M fluid_j = jvol > 0.0;
-      const D vol_j = vabs(jvol);
-      D Dj = z;
+      pass.load(crec + (long) cj * NF * W);
+      D Sj = z;
       double *gp = cgs + (long) p * W * W;
       const int diag = cj == ci;
       // every slot of ci, the padding too (its pairs are all masked), so
       // that the loop unrolls and the sums of i stay in registers; a
       // boundary atom i sums too, into a slot the caller ignores
 #pragma GCC unroll 8
-      for (int li = 0; li < W; li++) {
-        const double vi = I[R::VOL * W + li], rho_i = I[R::RHO * W + li];
-        const double vol_i = fabs(vi);
-        const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
-        const D rsq = dx * dx + dy * dy;
-        // boundary-boundary: nothing; ci == cj: each pair once (lane > i)
-        const M valid = (rsq < cutsq) & (vi > 0.0 ? every : fluid_j) & (lane > (double) (diag ? li : -1));
-        // most rows of a cluster pair have no pair within the cutoff
-        // (about a fifth of the W x W pairs are): skip their arithmetic
-        if (!V::any(valid)) {
-          storeu(gp + li * W, z);
-          continue;
-        }
-        const D r = V::sqrt(rsq);
-        D g = dnorm * deriv(K(), r * hinv) / r;
-        g = valid ? g : z;
-        storeu(gp + li * W, g);
-        const D vce = ((I[R::VX * W + li] - jvx) * dx + (I[R::VY * W + li] - jvy) * dy) * g;
-        if (DIFF) {
-          const D dd = ddiff * (rho_i - jrho) * g;
-          Di[li] += vol_j * (rho_i * vce + dd);
-          const D tj = vol_i * (jrho * vce - dd);
-          Dj += fluid_j ? tj : z;
-        } else {
-          Di[li] += vol_j * (rho_i * vce);
-          const D tj = vol_i * (jrho * vce);
-          Dj += fluid_j ? tj : z;
-        }
-      }
-      if (cj < nco) {
-        double *aj = cacc + (long) cj * W;
-        storeu(aj, loadu(aj) + Dj);
-      }
-    }
-    double *ai = cacc + (long) ci * W;
-    for (int li = 0; li < ni; li++) {
-      double t = 0.0;
-      for (int l = 0; l < W; l++) t += Di[li][l];
-      ai[li] += t;
-    }
-  }
-}
-
-// density summation (PairSPHTVF::density_summation): the sums of m w_ij
-// of every pair within the cutoff (one mass for every type: a.mass_all), and
-// dW/dr / r of the pairs the force loop evaluates, as the continuity pass
-// leaves them
-template <class K> static SPH_SIMD_FN void cluster_density_loop(const SPHSimd::Args &a)
-{
-  using R = SPHCluster::CRec;
-  constexpr int NF = R::NF;
-  const double cutsq = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, m = a.mass_all;
-  const int nco = a.nco;
-  const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
-  const double *__restrict crec = a.crec;
-  double *__restrict cacc = a.cacc, *__restrict cgs = a.cgs;
-  const D lane = lanes(), z = D{};
-  const M every = lane >= 0.0;
-  for (int ci = 0; ci < nco; ci++) {
-    const double *I = crec + (long) ci * NF * W;
-    const int ni = cnreal[ci];
-    D Si[W];
-    for (int l = 0; l < W; l++) Si[l] = z;
-    const int pend = cfirst[ci + 1];
-    for (int p = cfirst[ci]; p < pend; p++) {
-      const int cj = clist[p];
-      const double *J = crec + (long) cj * NF * W;
-      const D jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W), jvol = loadu(J + R::VOL * W);
-      const M fluid_j = jvol > 0.0;
-      D Sj = z;
-      double *gp = cgs + (long) p * W * W;
-      const int diag = cj == ci;
-#pragma GCC unroll 8
-      for (int li = 0; li < W; li++) {
-        const double vi = I[R::VOL * W + li];
-        const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
-        const D rsq = dx * dx + dy * dy;
-        const M within = (rsq < cutsq) & (lane > (double) (diag ? li : -1));
-        if (!V::any(within)) {
-          storeu(gp + li * W, z);
-          continue;
-        }
-        const D r = V::sqrt(rsq), q = r * hinv;
-        const D w = within ? value(K(), q) : z;
-        const M valid = within & (vi > 0.0 ? every : fluid_j);
-        D g = dnorm * deriv(K(), q) / r;
-        g = valid ? g : z;
-        storeu(gp + li * W, g);
-        Si[li] += m * w;
-        Sj += m * w;
-      }
+      for (int li = 0; li < W; li++) pass.row(I, li, diag, gp + li * W, Si[li], Sj);
       if (cj < nco) {
         double *aj = cacc + (long) cj * W;
         storeu(aj, loadu(aj) + Sj);
@@ -583,6 +490,102 @@ template <class K> static SPH_SIMD_FN void cluster_density_loop(const SPHSimd::A
     }
   }
 }
+
+// continuity (PairSPHTVF::eval_continuity); DIFF: density diffusion (delta)
+template <class K, int DIFF> struct ClusterContinuity {
+  using R = SPHCluster::CRec;
+  double cutsq, hinv, dnorm, ddiff;
+  D lane, jx, jy, jvx, jvy, jrho, vol_j;
+  M every, fluid_j;
+  SPH_SIMD_FN explicit ClusterContinuity(const SPHSimd::Args &a) :
+      cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), ddiff(a.ddiff), lane(lanes())
+  {
+    every = lane >= 0.0;
+  }
+  SPH_SIMD_FN __attribute__((always_inline)) void load(const double *J)
+  {
+    jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
+    jvx = loadu(J + R::VX * W), jvy = loadu(J + R::VY * W);
+    jrho = loadu(J + R::RHO * W);
+    const D jvol = loadu(J + R::VOL * W);
+    fluid_j = jvol > 0.0;
+    vol_j = vabs(jvol);
+  }
+  SPH_SIMD_FN __attribute__((always_inline)) void row(const double *I, int li, int diag, double *gp, D &Si,
+                                                      D &Sj) const
+  {
+    const D z = D{};
+    const double vi = I[R::VOL * W + li], rho_i = I[R::RHO * W + li];
+    const double vol_i = fabs(vi);
+    const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
+    const D rsq = dx * dx + dy * dy;
+    // boundary-boundary: nothing; ci == cj: each pair once (lane > i)
+    const M valid = (rsq < cutsq) & (vi > 0.0 ? every : fluid_j) & (lane > (double) (diag ? li : -1));
+    // most rows of a cluster pair have no pair within the cutoff (about a
+    // fifth of the W x W pairs are): skip their arithmetic
+    if (!V::any(valid)) {
+      storeu(gp, z);
+      return;
+    }
+    const D r = V::sqrt(rsq);
+    D g = dnorm * deriv(K(), r * hinv) / r;
+    g = valid ? g : z;
+    storeu(gp, g);
+    const D vce = ((I[R::VX * W + li] - jvx) * dx + (I[R::VY * W + li] - jvy) * dy) * g;
+    if (DIFF) {
+      const D dd = ddiff * (rho_i - jrho) * g;
+      Si += vol_j * (rho_i * vce + dd);
+      const D tj = vol_i * (jrho * vce - dd);
+      Sj += fluid_j ? tj : z;
+    } else {
+      Si += vol_j * (rho_i * vce);
+      const D tj = vol_i * (jrho * vce);
+      Sj += fluid_j ? tj : z;
+    }
+  }
+};
+
+// density summation (PairSPHTVF::density_summation): the sums of m w_ij
+// of every pair within the cutoff (one mass for every type: a.mass_all), and
+// dW/dr / r of the pairs the force loop evaluates, as the continuity pass
+// leaves them
+template <class K> struct ClusterDensity {
+  using R = SPHCluster::CRec;
+  double cutsq, hinv, dnorm, m;
+  D lane, jx, jy;
+  M every, fluid_j;
+  SPH_SIMD_FN explicit ClusterDensity(const SPHSimd::Args &a) :
+      cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), m(a.mass_all), lane(lanes())
+  {
+    every = lane >= 0.0;
+  }
+  SPH_SIMD_FN __attribute__((always_inline)) void load(const double *J)
+  {
+    jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
+    fluid_j = loadu(J + R::VOL * W) > 0.0;
+  }
+  SPH_SIMD_FN __attribute__((always_inline)) void row(const double *I, int li, int diag, double *gp, D &Si,
+                                                      D &Sj) const
+  {
+    const D z = D{};
+    const double vi = I[R::VOL * W + li];
+    const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
+    const D rsq = dx * dx + dy * dy;
+    const M within = (rsq < cutsq) & (lane > (double) (diag ? li : -1));
+    if (!V::any(within)) {
+      storeu(gp, z);
+      return;
+    }
+    const D r = V::sqrt(rsq), q = r * hinv;
+    const D w = within ? value(K(), q) : z;
+    const M valid = within & (vi > 0.0 ? every : fluid_j);
+    D g = dnorm * deriv(K(), q) / r;
+    g = valid ? g : z;
+    storeu(gp, g);
+    Si += m * w;
+    Sj += m * w;
+  }
+};
 
 // CG: dW/dr / r from the continuity pass of this step (a.cgs), else computed
 template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHSimd::Args &a)
@@ -692,7 +695,14 @@ template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHS
 
 SPH_SIMD_FN void cluster_continuity(const SPHSimd::Args &a)
 {
-#define SPH_SIMD_CC(K) (a.ddiff != 0.0 ? cluster_continuity_loop<K, 1>(a) : cluster_continuity_loop<K, 0>(a))
+#define SPH_SIMD_CC(K)                              \
+  if (a.ddiff != 0.0) {                             \
+    ClusterContinuity<K, 1> pass(a);                \
+    cluster_sum_loop(a, pass);                      \
+  } else {                                          \
+    ClusterContinuity<K, 0> pass(a);                \
+    cluster_sum_loop(a, pass);                      \
+  }
   switch (a.kernel) {
     case SPHKernel::QUINTIC: SPH_SIMD_CC(SPHKernel::Quintic); break;
     case SPHKernel::WENDLAND_C2: SPH_SIMD_CC(SPHKernel::WendlandC2); break;
@@ -704,9 +714,20 @@ SPH_SIMD_FN void cluster_continuity(const SPHSimd::Args &a)
 SPH_SIMD_FN void cluster_density(const SPHSimd::Args &a)
 {
   switch (a.kernel) {
-    case SPHKernel::QUINTIC: cluster_density_loop<SPHKernel::Quintic>(a); break;
-    case SPHKernel::WENDLAND_C2: cluster_density_loop<SPHKernel::WendlandC2>(a); break;
-    default: cluster_density_loop<SPHKernel::WendlandC4>(a);
+    case SPHKernel::QUINTIC: {
+      ClusterDensity<SPHKernel::Quintic> pass(a);
+      cluster_sum_loop(a, pass);
+      break;
+    }
+    case SPHKernel::WENDLAND_C2: {
+      ClusterDensity<SPHKernel::WendlandC2> pass(a);
+      cluster_sum_loop(a, pass);
+      break;
+    }
+    default: {
+      ClusterDensity<SPHKernel::WendlandC4> pass(a);
+      cluster_sum_loop(a, pass);
+    }
   }
 }
 
