@@ -201,6 +201,9 @@ def main(argv=None):
                     "of each); phase: sweep directories (a panel each); equilibrium: a sweep directory")
     pl.add_argument("-o", "--out", required=True, help="PNG file to write")
     pl.add_argument("--scene", help="scene.json (default: next to the dump)")
+    pl.add_argument("--reclassify", action="store_true",
+                    help="phase/equilibrium: classify each case again from its traj.dat with the "
+                         "current classifier (as table --reclassify)")
     pl.add_argument("--frame", type=int, default=-1, help="dump frame (default: the last)")
     pl.add_argument("--nbins", type=int, help="profile: y-bins (default 2d/dx)")
     pl.add_argument("--exclude", type=float, help="profile: leave out |x - X_ellipse| < W")
@@ -351,9 +354,11 @@ def _plot(plots, k, inp, a):
     elif k == "period":
         out = plots.period_figure(inp, a.out)
     elif k == "phase":
-        out = plots.phase_diagram_figure(inp, x=a.x, y=a.y, out=a.out)
+        out = plots.phase_diagram_figure(inp, x=a.x, y=a.y, out=a.out,
+                                         transform=_reclassified if a.reclassify else None)
     else:
-        out = plots.equilibrium_figure(inp[0], x=a.x, out=a.out, series=a.series or a.y)
+        out = plots.equilibrium_figure(inp[0], x=a.x, out=a.out, series=a.series or a.y,
+                                       transform=_reclassified if a.reclassify else None)
     return out
 
 

@@ -307,13 +307,16 @@ def _common_params(sweep_dir, skip, results=None):
                      if len(v) == 1 and isinstance(next(iter(v)), (int, float)))
 
 
-def phase_diagram_figure(sweep_dirs, x="Lup", y="beta", out="phase.png"):
+def phase_diagram_figure(sweep_dirs, x="Lup", y="beta", out="phase.png", transform=None):
     """One marker per motion type in the (x, y) parameter plane, one panel
     per sweep directory (a single directory or a list), titled with the
-    parameters its cases share (Re, the level)."""
+    parameters its cases share (Re, the level). transform: applied to each
+    result first (the CLI's --reclassify)."""
     dirs = [sweep_dirs] if isinstance(sweep_dirs, (str, pathlib.Path)) else list(sweep_dirs)
     fig, axes = _figure(1, len(dirs), size=(6.0 * len(dirs), 4.0), sharey=True)
     results = [_results(d) for d in dirs]     # each directory read once
+    if transform is not None:
+        results = [[transform(r) for r in rs] for rs in results]
     for d, rs in zip(dirs, results):
         if not rs:
             raise ValueError(f"plot phase: no */result.json in {d}")
@@ -335,11 +338,14 @@ def phase_diagram_figure(sweep_dirs, x="Lup", y="beta", out="phase.png"):
     return _save(fig, out)
 
 
-def equilibrium_figure(sweep_dir, x="Lup", out="equilibrium.png", series="beta"):
+def equilibrium_figure(sweep_dir, x="Lup", out="equilibrium.png", series="beta", transform=None):
     """classification.y_eq against the parameter x, one line per value of
-    the parameter `series` (None: a single series)."""
+    the parameter `series` (None: a single series); transform as for
+    phase_diagram_figure."""
     lines = {}
     for res in _results(sweep_dir):
+        if transform is not None:
+            res = transform(res)
         p = res.get("params", {})
         yeq = (res.get("classification") or {}).get("y_eq")
         xv = param_value(p, x)

@@ -229,6 +229,17 @@ def test_health_findings_reach_result_and_table(tmp_path):
         if flag:
             assert float(row["y_eq"]) == pytest.approx(tight["classification"]["y_eq"], rel=1e-5, abs=1e-12)
             assert row["min_gap"] == got["1.1"]["min_gap"] and row["turns"] == got["1.1"]["turns"]
+    # plot phase / equilibrium --reclassify: the same call (the marker of
+    # the stale case moves from rolling to the classifier's motion)
+    from sph_slip import cli, plots
+    from sph_slip.sweep import collect
+    assert "rolling" in plots.phase_points(runs, "beta", "Re")
+    fresh = plots.phase_points(runs, "beta", "Re", results=[cli._reclassified(r) for r in collect(runs)])
+    assert "rolling" not in fresh and tight["classification"]["motion"] in fresh
+    for kind in ("phase", "equilibrium"):
+        png = tmp_path / f"{kind}_reclassified.png"
+        assert cli.main(["plot", kind, str(runs), "--x", "beta", "--reclassify", "-o", str(png)]) in (0, None)
+        assert png.stat().st_size > 0
     (runs / "tight" / "result.json").write_text(json.dumps(tight))
     word = "in the" if worst["where"] in ("gap", "bulk") else "at the"
     assert runner.health_summary(tight["health"], rms=True) == \
