@@ -107,7 +107,6 @@ void Clusters::pairs(const double *x, double cut)
   // moved since assign()
   bb.resize(4 * (size_t) nc);
   double maxext = 0.0, drift2 = 0.0;
-  ext_x = ext_y = 0.0;
   for (int c = 0; c < nc; c++) {
     double *b = &bb[4 * (size_t) c];
     b[0] = b[2] = 1e300;
@@ -123,10 +122,7 @@ void Clusters::pairs(const double *x, double cut)
       drift2 = std::max(drift2, (xi - x0[0]) * (xi - x0[0]) + (yi - x0[1]) * (yi - x0[1]));
     }
     maxext = std::max(maxext, b[1] - b[0]);
-    ext_x += b[1] - b[0];
-    ext_y += b[3] - b[2];
   }
-  if (nc) ext_x /= nc, ext_y /= nc;
   // a cluster's atoms were in its row's band at assign() and have moved at
   // most D since, so two atoms within the cutoff are in rows at most
   // K = 1 + (2 D + cut) / rowh apart

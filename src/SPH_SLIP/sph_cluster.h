@@ -66,7 +66,6 @@ namespace SPHCluster {
     // (cut: the pair cutoff plus the margin the caller's rebuilds keep)
     void pairs(const double *x, double cut);
     long npairs() const { return (long) list.size(); }
-    double ext_x = 0.0, ext_y = 0.0;    // mean extent of the clusters' bounding boxes
     double memory_usage() const;
 
    private:
