@@ -620,22 +620,18 @@ void PairSPHTVF::compute(int eflag, int vflag)
   // off LAMMPS asks for the per-pair tally on every thermo and dump step
   // (its thermo_press), so there the output still selects the scalar loop.
   const int simd_force = staged && simd_variant != SPHSimd::SCALAR && !vflag_either;
-  // one viscosity, as init_style() found; a fix adapt may have changed one
-  // pair since: then this step takes the list
-  int eta_one = 1;
-  for (int i = 1; i <= atom->ntypes; i++)
-    for (int j = 1; j <= atom->ntypes; j++)
-      if (eta[i][j] != eta[1][1]) eta_one = 0;
   if (use_clusters()) update_clusters();    // with the positions of LAMMPS' build (see list_rebuilt)
-  if (simd_force && eta_one && use_clusters()) {
+  SPHSimd::Args args;
+  if (simd_force) simd_args(args);
+  // one viscosity (eta_all), as init_style() found; a fix adapt may have
+  // changed a pair since: then this step takes the list
+  if (simd_force && args.eta_all >= 0.0 && use_clusters()) {
     using L = Layout<2>;
     using R = SPHCluster::FRec;
     static constexpr int field[R::NF] = {L::X, L::X + 1, L::VVISC, L::VVISC + 1, L::RV, L::RV + 1,
                                          L::DVT, L::DVT + 1, L::RHO, L::P, L::VOL};
     const double pad[R::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0, 0, 0, 0, 0, 0, eos.rho0, 0, -1.0};
     pack_clusters<R::NF, L::SIZE>(field, pad);
-    SPHSimd::Args args;
-    simd_args(args);
     args.use_cgs = cl_g_valid && cl_g_step == update->ntimestep && cl_g_build == cl_builds;
     const int w = clusters.w;
     constexpr int NA = SPHCluster::NACC;
@@ -652,8 +648,6 @@ void PairSPHTVF::compute(int eflag, int vflag)
       }
     }
   } else if (simd_force) {
-    SPHSimd::Args args;
-    simd_args(args);
     args.acc = acc;
     args.use_gcache = gcache_use;
     SPHSimd::force(simd_variant, args);
@@ -861,6 +855,31 @@ void PairSPHTVF::update_clusters()
   cl_nall = nall;
   cl_stale = 0;
   cl_builds++;
+}
+
+// the passes with one sum per atom on clusters (density 0: continuity, 1:
+// density summation, args.mass_all set): the continuity records packed,
+// the pass, its sums added to rhosum of the owned atoms (complete on this
+// rank: no reverse communication), dW/dr / r left for this step's force loop
+void PairSPHTVF::cluster_sums(SPHSimd::Args &args, int density)
+{
+  update_clusters();
+  static constexpr int field[SPHCluster::CRec::NF] = {0, 1, 2, 3, 4, 5};    // CLayout<2>
+  const double pad[SPHCluster::CRec::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0.0, 0.0, eos.rho0, -1.0};
+  pack_clusters<SPHCluster::CRec::NF, CLayout<2>::SIZE>(field, pad);
+  const double mass_all = args.mass_all;
+  simd_args(args);
+  args.mass_all = mass_all;
+  const int w = clusters.w;
+  std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * w, 0.0);
+  if (density) SPHSimd::cluster_density(simd_variant, args);
+  else SPHSimd::cluster_continuity(simd_variant, args);
+  const double *ca = clusters.acc.data();
+  for (int c = 0; c < clusters.nco; c++)
+    for (int l = 0; l < clusters.nreal[c]; l++) rhosum[clusters.atom[(size_t) c * w + l]] += ca[(size_t) c * w + l];
+  cl_g_valid = 1;
+  cl_g_step = update->ntimestep;
+  cl_g_build = cl_builds;
 }
 
 // the records of adata (SIZE doubles per atom) into the clusters' structure
@@ -1102,46 +1121,33 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
 void PairSPHTVF::density_summation()
 {
   if (atom->nmax > nmax) grow(atom->nmax);
+  // one mass for every type: the vector loops take it as a constant
   const double *mass = atom->mass;
-  int one_mass = 1;
+  double mass_all = mass[1];
   for (int t = 2; t <= atom->ntypes; t++)
-    if (mass[t] != mass[1]) one_mass = 0;
-  if (simd_variant != SPHSimd::SCALAR && one_mass && use_clusters()) {
+    if (mass[t] != mass_all) mass_all = -1.0;
+  if (!(mass_all >= 0.0)) mass_all = -1.0;
+  if (simd_variant != SPHSimd::SCALAR && mass_all >= 0.0 && use_clusters()) {
     // the cluster layout: each owned atom's sum complete on this rank, and
     // dW/dr / r left for the force loop of this step
     const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
     gather_continuity<2>(nall);
-    update_clusters();
-    static constexpr int field[SPHCluster::CRec::NF] = {0, 1, 2, 3, 4, 5};    // CLayout<2>
-    const double pad[SPHCluster::CRec::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0.0, 0.0, eos.rho0, -1.0};
-    pack_clusters<SPHCluster::CRec::NF, CLayout<2>::SIZE>(field, pad);
     double w0, dw;
     switch (kernel.type) {
       case SPHKernel::QUINTIC: SPHKernel::Quintic::eval(0.0, w0, dw); break;
       case SPHKernel::WENDLAND_C2: SPHKernel::WendlandC2::eval(0.0, w0, dw); break;
       default: SPHKernel::WendlandC4::eval(0.0, w0, dw);
     }
+    for (int i = 0; i < nlocal; i++) rhosum[i] = mass_all * w0;
     SPHSimd::Args args;
-    simd_args(args);
-    args.mass_all = mass[1];
-    const int w = clusters.w;
-    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * w, 0.0);
-    SPHSimd::cluster_density(simd_variant, args);
-    const double *ca = clusters.acc.data();
-    for (int c = 0; c < clusters.nco; c++)
-      for (int l = 0; l < clusters.nreal[c]; l++) {
-        const int i = clusters.atom[(size_t) c * w + l];
-        rhosum[i] = mass[1] * w0 + ca[(size_t) c * w + l];
-      }
+    args.mass_all = mass_all;
+    cluster_sums(args, 1);
     const int *mask = atom->mask;
     const int fluidbit = fix_tvf->groupbit;
     double *rho = atom->rho;
     for (int i = 0; i < nlocal; i++)
       if (mask[i] & fluidbit) rho[i] = kernel.wnorm * rhosum[i];
     gcache_valid = 0;
-    cl_g_valid = 1;
-    cl_g_step = update->ntimestep;
-    cl_g_build = cl_builds;
     return;
   }
   if (simd_variant != SPHSimd::SCALAR) {
@@ -1161,10 +1167,7 @@ void PairSPHTVF::density_summation()
     SPHSimd::Args args;
     simd_args(args);
     args.mass = mass;
-    args.mass_all = mass[1];
-    for (int t = 1; t <= atom->ntypes; t++)
-      if (mass[t] != args.mass_all) args.mass_all = -1.0;
-    if (!(args.mass_all >= 0.0)) args.mass_all = -1.0;
+    args.mass_all = mass_all;
     SPHSimd::density(simd_variant, args);
     finish_density();
     gcache_valid = 1;
@@ -1251,20 +1254,8 @@ void PairSPHTVF::continuity()
   else gather_continuity<3>(nall);
   int on_clusters = 0;
   if (simd_variant != SPHSimd::SCALAR && use_clusters()) {
-    // the cluster layout: each owned atom's sum complete on this rank
-    // (no reverse communication), dW/dr / r left for the force loop
-    update_clusters();
-    static constexpr int field[SPHCluster::CRec::NF] = {0, 1, 2, 3, 4, 5};    // CLayout<2>
-    const double pad[SPHCluster::CRec::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0.0, 0.0, eos.rho0, -1.0};
-    pack_clusters<SPHCluster::CRec::NF, CLayout<2>::SIZE>(field, pad);
     SPHSimd::Args args;
-    simd_args(args);
-    const int w = clusters.w;
-    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * w, 0.0);
-    SPHSimd::cluster_continuity(simd_variant, args);
-    const double *ca = clusters.acc.data();
-    for (int c = 0; c < clusters.nco; c++)
-      for (int l = 0; l < clusters.nreal[c]; l++) rhosum[clusters.atom[(size_t) c * w + l]] += ca[(size_t) c * w + l];
+    cluster_sums(args, 0);
     on_clusters = 1;
   } else if (simd_variant != SPHSimd::SCALAR) {
     // vectorised (bit-identical to eval_continuity)
@@ -1293,9 +1284,7 @@ void PairSPHTVF::continuity()
   const int fluidbit = fix_tvf->groupbit;
   for (int i = 0; i < atom->nlocal; i++) drho[i] = (mask[i] & fluidbit) ? rhosum[i] : 0.0;
   // for this step's compute(): nothing moves in between (same step, same list)
-  cl_g_valid = on_clusters;
-  cl_g_step = update->ntimestep;
-  cl_g_build = cl_builds;
+  cl_g_valid = on_clusters;    // (cluster_sums set its step)
   gcache_valid = !on_clusters;
   gcache_step = update->ntimestep;
   gcache_build = neighbor->ncalls;

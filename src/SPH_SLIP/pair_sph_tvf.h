@@ -184,6 +184,7 @@ class PairSPHTVF : public Pair {
   int one_viscosity() const;
   void update_clusters();
   template <int NF, int SIZE> void pack_clusters(const int (&field)[NF], const double (&pad)[NF]);
+  void cluster_sums(SPHSimd::Args &args, int density);
 
   void allocate();
   void grow(int);
