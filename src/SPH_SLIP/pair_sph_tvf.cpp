@@ -792,6 +792,7 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
   a.crec = clusters.rec.data();
   a.cacc = clusters.acc.data();
   a.cgs = clusters.g.data();
+  a.cgm = clusters.gmask.data();
   a.use_cgs = 0;
 }
 
@@ -851,6 +852,7 @@ void PairSPHTVF::update_clusters()
   clusters.rec.resize(slots * SPHCluster::FRec::NF + SPHSimd::PAD);
   clusters.acc.resize(slots * SPHCluster::NACC + SPHSimd::PAD);
   clusters.g.resize((size_t) clusters.npairs() * w * w + SPHSimd::PAD);
+  clusters.gmask.resize((size_t) clusters.npairs() * w);
   cl_ncalls = neighbor->ncalls;
   cl_nall = nall;
   cl_stale = 0;

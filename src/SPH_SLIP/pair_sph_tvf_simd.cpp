@@ -22,16 +22,25 @@ namespace LAMMPS_NS {
 namespace SPHSimdAVX2 {
   typedef SPHSimd::VecAVX2 V;
 #define SPH_SIMD_FN SPH_SIMD_AVX2_FN
+#define SPH_SIMD_CFN __attribute__((target("avx2,fma,popcnt"), optimize("fp-contract=fast")))
 #include "sph_simd_kernel.h"
 #undef SPH_SIMD_FN
+#undef SPH_SIMD_CFN
 }    // namespace SPHSimdAVX2
 namespace SPHSimdAVX512 {
   typedef SPHSimd::VecAVX512 V;
 #define SPH_SIMD_FN SPH_SIMD_AVX512_FN
+#define SPH_SIMD_CFN __attribute__((target("avx512f,avx512dq,popcnt"), optimize("fp-contract=fast")))
 #include "sph_simd_kernel.h"
 #undef SPH_SIMD_FN
+#undef SPH_SIMD_CFN
 }    // namespace SPHSimdAVX512
 }    // namespace LAMMPS_NS
+#endif
+
+#if SPH_SIMD_X86
+constexpr int SPHSimd::VecAVX2::dperm[16][8];
+constexpr int SPHSimd::VecAVX2::eperm[16][8];
 #endif
 
 // the run-time choice of the target for each entry point

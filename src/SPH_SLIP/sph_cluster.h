@@ -54,7 +54,8 @@ namespace SPHCluster {
     std::vector<int> nreal;    // atoms per cluster
     std::vector<int> first;    // the pairs of owned cluster ci: list[first[ci] .. first[ci + 1])
     std::vector<int> list;
-    std::vector<double> rec, acc, g;    // records, accumulators, dW/dr / r per pair slot (w * w per cluster pair)
+    std::vector<double> rec, acc, g;    // records, accumulators, dW/dr / r packed (at most w * w per cluster pair)
+    std::vector<unsigned char> gmask;   // the lanes of g per row (w per cluster pair)
 
     // the clusters of the atoms: x is atom->x[0] (3 per atom), fluid per
     // atom 1 if fluid, spacing the particle spacing (rows are two of them

@@ -125,13 +125,14 @@ namespace SPHSimd {
     // the cluster layout (2D, sph_cluster.h): W atoms per cluster, the
     // first nco owned; the pairs of owned cluster ci clist[cfirst[ci] ..
     // cfirst[ci + 1]); records and accumulators (zeroed by the caller) per
-    // cluster, structure of arrays; dW/dr / r of every pair slot (W x W per
-    // cluster pair: written by the continuity pass, read by the force loop
-    // when use_cgs)
+    // cluster, structure of arrays; dW/dr / r of the pairs with g != 0,
+    // packed row by row in the order of the loops (cgs, lane masks cgm:
+    // written by the continuity pass, read by the force loop when use_cgs)
     int nco;
     const int *cnreal, *cfirst, *clist;
     const double *crec;
     double *cacc, *cgs;
+    unsigned char *cgm;    // per row (W per cluster pair): the lanes of cgs' packed g
     int use_cgs;
   };
 
@@ -160,6 +161,10 @@ namespace SPHSimd {
   //     the scalar loop's 'g == 0.0' test keeps it), packed in lane order
   //     to cg[] and cj[] (whole vectors are stored: W slots from cg and cj
   //     on are written); returns their number
+  //   put(p, g): the lanes of g != 0 (NaN kept), packed in lane order from
+  //     p on (W slots written); returns their lane mask
+  //   get(p, m): the inverse: lane l of the mask m from the next slot of p
+  //     on, the other lanes 0
   // Each moves bits only: no rounding differs from the scalar kernel.
 #define SPH_SIMD_AVX2_FN __attribute__((target("avx2,fma"), optimize("fp-contract=off")))
 #define SPH_SIMD_AVX512_FN __attribute__((target("avx512f,avx512dq"), optimize("fp-contract=off")))
@@ -216,16 +221,42 @@ namespace SPHSimd {
         if (keep & (1 << l)) _mm256_storeu_pd(p[l], _mm256_sub_pd(_mm256_loadu_pd(p[l]), r[l]));
     }
     // left-pack with a permutation table per 4-bit mask of kept lanes
+    // (dperm: the 32-bit halves of the kept doubles, first)
+    alignas(32) static constexpr int dperm[16][8] = {
+        {0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0, 0, 0}, {2, 3, 0, 0, 0, 0, 0, 0},
+        {0, 1, 2, 3, 0, 0, 0, 0}, {4, 5, 0, 0, 0, 0, 0, 0}, {0, 1, 4, 5, 0, 0, 0, 0},
+        {2, 3, 4, 5, 0, 0, 0, 0}, {0, 1, 2, 3, 4, 5, 0, 0}, {6, 7, 0, 0, 0, 0, 0, 0},
+        {0, 1, 6, 7, 0, 0, 0, 0}, {2, 3, 6, 7, 0, 0, 0, 0}, {0, 1, 2, 3, 6, 7, 0, 0},
+        {4, 5, 6, 7, 0, 0, 0, 0}, {0, 1, 4, 5, 6, 7, 0, 0}, {2, 3, 4, 5, 6, 7, 0, 0},
+        {0, 1, 2, 3, 4, 5, 6, 7}};
+    // the inverse (expand): lane l of mask m takes the k-th packed double,
+    // k the set bits of m below l; emask zeroes the other lanes
+    alignas(32) static constexpr int eperm[16][8] = {
+        {0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0, 0, 0}, {0, 0, 0, 1, 0, 0, 0, 0},
+        {0, 1, 2, 3, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 1, 0, 0}, {0, 1, 0, 0, 2, 3, 0, 0},
+        {0, 0, 0, 1, 2, 3, 0, 0}, {0, 1, 2, 3, 4, 5, 0, 0}, {0, 0, 0, 0, 0, 0, 0, 1},
+        {0, 1, 0, 0, 0, 0, 2, 3}, {0, 0, 0, 1, 0, 0, 2, 3}, {0, 1, 2, 3, 0, 0, 4, 5},
+        {0, 0, 0, 0, 0, 1, 2, 3}, {0, 1, 0, 0, 2, 3, 4, 5}, {0, 0, 0, 1, 2, 3, 4, 5},
+        {0, 1, 2, 3, 4, 5, 6, 7}};
+    static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) int put(double *p, D g)
+    {
+      const __m256d gv = (__m256d) g;
+      const int m = _mm256_movemask_pd(_mm256_cmp_pd(gv, _mm256_setzero_pd(), _CMP_NEQ_UQ));
+      const __m256 pg =
+          _mm256_permutevar8x32_ps(_mm256_castpd_ps(gv), _mm256_load_si256((const __m256i *) dperm[m]));
+      _mm256_storeu_pd(p, _mm256_castps_pd(pg));
+      return m;
+    }
+    static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) D get(const double *p, int m)
+    {
+      const __m256 v = _mm256_permutevar8x32_ps(_mm256_castpd_ps(_mm256_loadu_pd(p)),
+                                                _mm256_load_si256((const __m256i *) eperm[m]));
+      const __m256i keep = _mm256_setr_epi64x(-(m & 1), -((m >> 1) & 1), -((m >> 2) & 1), -((m >> 3) & 1));
+      return (D) _mm256_and_pd(_mm256_castps_pd(v), _mm256_castsi256_pd(keep));
+    }
     static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) int
     pack(double *cg, int *cj, D g, const int *jl, int rem)
     {
-      alignas(32) static const int dperm[16][8] = {
-          {0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0, 0, 0}, {2, 3, 0, 0, 0, 0, 0, 0},
-          {0, 1, 2, 3, 0, 0, 0, 0}, {4, 5, 0, 0, 0, 0, 0, 0}, {0, 1, 4, 5, 0, 0, 0, 0},
-          {2, 3, 4, 5, 0, 0, 0, 0}, {0, 1, 2, 3, 4, 5, 0, 0}, {6, 7, 0, 0, 0, 0, 0, 0},
-          {0, 1, 6, 7, 0, 0, 0, 0}, {2, 3, 6, 7, 0, 0, 0, 0}, {0, 1, 2, 3, 6, 7, 0, 0},
-          {4, 5, 6, 7, 0, 0, 0, 0}, {0, 1, 4, 5, 6, 7, 0, 0}, {2, 3, 4, 5, 6, 7, 0, 0},
-          {0, 1, 2, 3, 4, 5, 6, 7}};
       alignas(32) static const int iperm[16][8] = {
           {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0},
           {1, 2, 0, 0}, {0, 1, 2, 0}, {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0},
@@ -313,6 +344,16 @@ namespace SPHSimd {
         const __m256d r = ((l >> 1) & 1) ? _mm512_extractf64x4_pd(v, 1) : _mm512_castpd512_pd256(v);
         _mm256_storeu_pd(p[l], _mm256_sub_pd(_mm256_loadu_pd(p[l]), r));
       }
+    }
+    static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) int put(double *p, D g)
+    {
+      const __mmask8 m = _mm512_cmp_pd_mask((__m512d) g, _mm512_setzero_pd(), _CMP_NEQ_UQ);
+      _mm512_storeu_pd(p, _mm512_maskz_compress_pd(m, (__m512d) g));
+      return m;
+    }
+    static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) D get(const double *p, int m)
+    {
+      return (D) _mm512_maskz_expand_pd((__mmask8) m, _mm512_loadu_pd(p));
     }
     static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) int
     pack(double *cg, int *cj, D g, const int *jl, int rem)

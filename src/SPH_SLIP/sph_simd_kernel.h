@@ -449,16 +449,21 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
 // share the loop over the cluster pairs, cluster_sum_loop<P>. The pass P
 // loads the fields of cluster j it needs (load) and evaluates one row, atom
 // i of cluster i against the W atoms of cluster j (row): it adds to the sum
-// of i (per lane) and of the atoms j, and stores dW/dr / r of the row for
-// the force loop. The Args fields are read into local (restrict) pointers:
-// the compiler would reload them after every store.
-template <class P> static SPH_SIMD_FN void cluster_sum_loop(const SPHSimd::Args &a, P &pass)
+// of i (per lane) and of the atoms j, and returns dW/dr / r of the row (0
+// where no pair) for the force loop, or false when the row has no pair
+// within the cutoff. The loop stores the row's nonzero g packed (V::put),
+// with their lane mask: a fifth of the W x W slots hold a pair, and the
+// whole slots cost more memory traffic than the kernel arithmetic saved.
+// The Args fields are read into local (restrict) pointers: the compiler
+// would reload them after every store.
+template <class P> static SPH_SIMD_CFN void cluster_sum_loop(const SPHSimd::Args &a, P &pass)
 {
   constexpr int NF = SPHCluster::CRec::NF;
   const int nco = a.nco;
   const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
   const double *__restrict crec = a.crec;
-  double *__restrict cacc = a.cacc, *__restrict cgs = a.cgs;
+  double *__restrict cacc = a.cacc, *__restrict gq = a.cgs;
+  unsigned char *__restrict cgm = a.cgm;
   const D z = D{};
   for (int ci = 0; ci < nco; ci++) {
     const double *I = crec + (long) ci * NF * W;
@@ -470,13 +475,21 @@ template <class P> static SPH_SIMD_FN void cluster_sum_loop(const SPHSimd::Args 
       const int cj = clist[p];
       pass.load(crec + (long) cj * NF * W);
       D Sj = z;
-      double *gp = cgs + (long) p * W * W;
+      unsigned char *gm = cgm + (long) p * W;
       const int diag = cj == ci;
       // every slot of ci, the padding too (its pairs are all masked), so
       // that the loop unrolls and the sums of i stay in registers; a
       // boundary atom i sums too, into a slot the caller ignores
 #pragma GCC unroll 8
-      for (int li = 0; li < W; li++) pass.row(I, li, diag, gp + li * W, Si[li], Sj);
+      for (int li = 0; li < W; li++) {
+        D g;
+        if (pass.row(I, li, diag, Si[li], Sj, g)) {
+          const int m = V::put(gq, g);
+          gm[li] = (unsigned char) m;
+          gq += __builtin_popcount(m);
+        } else
+          gm[li] = 0;
+      }
       if (cj < nco) {
         double *aj = cacc + (long) cj * W;
         storeu(aj, loadu(aj) + Sj);
@@ -497,12 +510,12 @@ template <class K, int DIFF> struct ClusterContinuity {
   double cutsq, hinv, dnorm, ddiff;
   D lane, jx, jy, jvx, jvy, jrho, vol_j;
   M every, fluid_j;
-  SPH_SIMD_FN explicit ClusterContinuity(const SPHSimd::Args &a) :
+  SPH_SIMD_CFN explicit ClusterContinuity(const SPHSimd::Args &a) :
       cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), ddiff(a.ddiff), lane(lanes())
   {
     every = lane >= 0.0;
   }
-  SPH_SIMD_FN __attribute__((always_inline)) void load(const double *J)
+  SPH_SIMD_CFN __attribute__((always_inline)) void load(const double *J)
   {
     jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
     jvx = loadu(J + R::VX * W), jvy = loadu(J + R::VY * W);
@@ -511,8 +524,8 @@ template <class K, int DIFF> struct ClusterContinuity {
     fluid_j = jvol > 0.0;
     vol_j = vabs(jvol);
   }
-  SPH_SIMD_FN __attribute__((always_inline)) void row(const double *I, int li, int diag, double *gp, D &Si,
-                                                      D &Sj) const
+  SPH_SIMD_CFN __attribute__((always_inline)) bool row(const double *I, int li, int diag, D &Si, D &Sj,
+                                                      D &g) const
   {
     const D z = D{};
     const double vi = I[R::VOL * W + li], rho_i = I[R::RHO * W + li];
@@ -523,14 +536,10 @@ template <class K, int DIFF> struct ClusterContinuity {
     const M valid = (rsq < cutsq) & (vi > 0.0 ? every : fluid_j) & (lane > (double) (diag ? li : -1));
     // most rows of a cluster pair have no pair within the cutoff (about a
     // fifth of the W x W pairs are): skip their arithmetic
-    if (!V::any(valid)) {
-      storeu(gp, z);
-      return;
-    }
+    if (!V::any(valid)) return false;
     const D r = V::sqrt(rsq);
-    D g = dnorm * deriv(K(), r * hinv) / r;
+    g = dnorm * deriv(K(), r * hinv) / r;
     g = valid ? g : z;
-    storeu(gp, g);
     const D vce = ((I[R::VX * W + li] - jvx) * dx + (I[R::VY * W + li] - jvy) * dy) * g;
     if (DIFF) {
       const D dd = ddiff * (rho_i - jrho) * g;
@@ -542,6 +551,7 @@ template <class K, int DIFF> struct ClusterContinuity {
       const D tj = vol_i * (jrho * vce);
       Sj += fluid_j ? tj : z;
     }
+    return true;
   }
 };
 
@@ -554,48 +564,46 @@ template <class K> struct ClusterDensity {
   double cutsq, hinv, dnorm, m;
   D lane, jx, jy;
   M every, fluid_j;
-  SPH_SIMD_FN explicit ClusterDensity(const SPHSimd::Args &a) :
+  SPH_SIMD_CFN explicit ClusterDensity(const SPHSimd::Args &a) :
       cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), m(a.mass_all), lane(lanes())
   {
     every = lane >= 0.0;
   }
-  SPH_SIMD_FN __attribute__((always_inline)) void load(const double *J)
+  SPH_SIMD_CFN __attribute__((always_inline)) void load(const double *J)
   {
     jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
     fluid_j = loadu(J + R::VOL * W) > 0.0;
   }
-  SPH_SIMD_FN __attribute__((always_inline)) void row(const double *I, int li, int diag, double *gp, D &Si,
-                                                      D &Sj) const
+  SPH_SIMD_CFN __attribute__((always_inline)) bool row(const double *I, int li, int diag, D &Si, D &Sj,
+                                                      D &g) const
   {
     const D z = D{};
     const double vi = I[R::VOL * W + li];
     const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
     const D rsq = dx * dx + dy * dy;
     const M within = (rsq < cutsq) & (lane > (double) (diag ? li : -1));
-    if (!V::any(within)) {
-      storeu(gp, z);
-      return;
-    }
+    if (!V::any(within)) return false;
     const D r = V::sqrt(rsq), q = r * hinv;
     const D w = within ? value(K(), q) : z;
     const M valid = within & (vi > 0.0 ? every : fluid_j);
-    D g = dnorm * deriv(K(), q) / r;
+    g = dnorm * deriv(K(), q) / r;
     g = valid ? g : z;
-    storeu(gp, g);
     Si += m * w;
     Sj += m * w;
+    return true;
   }
 };
 
 // CG: dW/dr / r from the continuity pass of this step (a.cgs), else computed
-template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHSimd::Args &a)
+template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPHSimd::Args &a)
 {
   using R = SPHCluster::FRec;
   constexpr int NF = R::NF, NA = SPHCluster::NACC;
   const double cutsq = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, pbg = a.pb, eta = a.eta_all;
   const int nco = a.nco;
   const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
-  const double *__restrict crec = a.crec, *__restrict cgs = a.cgs;
+  const double *__restrict crec = a.crec, *__restrict gq = a.cgs;
+  const unsigned char *__restrict cgm = a.cgm;
   double *__restrict cacc = a.cacc;
   const D lane = lanes(), z = D{};
   const M every = lane >= 0.0;
@@ -616,7 +624,7 @@ template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHS
       const M fluid_j = jvol > 0.0;
       const D vol_j = vabs(jvol), volsq_j = vol_j * vol_j;
       D Gx = z, Gy = z, Hx = z, Hy = z, Tj = z;
-      const double *gp = cgs + (long) p * W * W;
+      const unsigned char *gm = cgm + (long) p * W;
       const int diag = cj == ci;
       // every slot of ci, as in the continuity pass (padding: all masked)
 #pragma GCC unroll 8
@@ -627,8 +635,10 @@ template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHS
         const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
         D g;
         if (CG) {
-          g = loadu(gp + li * W);
-          if (!V::any(g != 0.0)) continue;    // no pair of this row within the cutoff
+          const int m = gm[li];
+          if (!m) continue;    // no pair of this row within the cutoff
+          g = V::get(gq, m);
+          gq += __builtin_popcount(m);
         } else {
           const D rsq = dx * dx + dy * dy;
           const M valid = (rsq < cutsq) & (fluid_i ? every : fluid_j) & (lane > (double) (diag ? li : -1));
@@ -693,7 +703,7 @@ template <class K, int CG> static SPH_SIMD_FN void cluster_force_loop(const SPHS
   }
 }
 
-SPH_SIMD_FN void cluster_continuity(const SPHSimd::Args &a)
+SPH_SIMD_CFN void cluster_continuity(const SPHSimd::Args &a)
 {
 #define SPH_SIMD_CC(K)                              \
   if (a.ddiff != 0.0) {                             \
@@ -711,7 +721,7 @@ SPH_SIMD_FN void cluster_continuity(const SPHSimd::Args &a)
 #undef SPH_SIMD_CC
 }
 
-SPH_SIMD_FN void cluster_density(const SPHSimd::Args &a)
+SPH_SIMD_CFN void cluster_density(const SPHSimd::Args &a)
 {
   switch (a.kernel) {
     case SPHKernel::QUINTIC: {
@@ -731,7 +741,7 @@ SPH_SIMD_FN void cluster_density(const SPHSimd::Args &a)
   }
 }
 
-SPH_SIMD_FN void cluster_force(const SPHSimd::Args &a)
+SPH_SIMD_CFN void cluster_force(const SPHSimd::Args &a)
 {
   switch (a.kernel) {
     case SPHKernel::QUINTIC:
