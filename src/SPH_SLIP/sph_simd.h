@@ -155,6 +155,7 @@ namespace SPHSimd {
   // (lanes all ones or zero, from comparisons), and what GCC's vector
   // extensions lack or do slowly:
   //   sqrt(x)
+  //   max(x, y): maxpd (y where either is NaN)
   //   load4(p, off, f), load2(...): fields off..off+3 (off..off+1) of the W
   //     records p[0..W-1] into f[0..3] (f[0..1]), one vector per field
   //   pack(cg, cj, g, jl, rem): the lanes l < rem with g != 0 (NaN kept, as
@@ -175,6 +176,10 @@ namespace SPHSimd {
     static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) D sqrt(D x)
     {
       return (D) _mm256_sqrt_pd((__m256d) x);
+    }
+    static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) D max(D x, D y)
+    {
+      return (D) _mm256_max_pd((__m256d) x, (__m256d) y);
     }
     // a lane of the mask is set
     static inline SPH_SIMD_AVX2_FN __attribute__((always_inline)) bool any(M m)
@@ -283,6 +288,10 @@ namespace SPHSimd {
     {
       // the masked form: _mm512_sqrt_pd trips a false -Wmaybe-uninitialized in GCC 12
       return (D) _mm512_mask_sqrt_pd((__m512d) x, (__mmask8) 0xFF, (__m512d) x);
+    }
+    static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) D max(D x, D y)
+    {
+      return (D) _mm512_max_pd((__m512d) x, (__m512d) y);
     }
     static inline SPH_SIMD_AVX512_FN __attribute__((always_inline)) bool any(M m)
     {

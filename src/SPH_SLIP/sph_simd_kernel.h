@@ -27,9 +27,11 @@ static constexpr int W = V::W;
 SPH_SIMD_INLINE D deriv(SPHKernel::Quintic, D q)
 {
   const D z = D{};
+  // max(2 - q, 0) is (q < 2 ? 2 - q : 0) bit for bit (NaN too: 0), in one
+  // instruction instead of a compare and a blend
   const D a = 3.0 - q, a2 = a * a;
-  const D b = (q < 2.0) ? 2.0 - q : z, b2 = b * b;
-  const D c = (q < 1.0) ? 1.0 - q : z, c2 = c * c;
+  const D b = V::max(2.0 - q, z), b2 = b * b;
+  const D c = V::max(1.0 - q, z), c2 = c * c;
   return -5.0 * a2 * a2 + 30.0 * b2 * b2 - 75.0 * c2 * c2;
 }
 SPH_SIMD_INLINE D deriv(SPHKernel::WendlandC2, D q)
@@ -48,8 +50,8 @@ SPH_SIMD_INLINE D value(SPHKernel::Quintic, D q)
 {
   const D z = D{};
   const D a = 3.0 - q, a2 = a * a, a4 = a2 * a2;
-  const D b = (q < 2.0) ? 2.0 - q : z, b2 = b * b, b4 = b2 * b2;
-  const D c = (q < 1.0) ? 1.0 - q : z, c2 = c * c, c4 = c2 * c2;
+  const D b = V::max(2.0 - q, z), b2 = b * b, b4 = b2 * b2;
+  const D c = V::max(1.0 - q, z), c2 = c * c, c4 = c2 * c2;
   return a4 * a - 6.0 * b4 * b + 15.0 * c4 * c;
 }
 SPH_SIMD_INLINE D value(SPHKernel::WendlandC2, D q)
@@ -492,23 +494,27 @@ template <class P> static SPH_SIMD_CFN void cluster_sum_loop(const SPHSimd::Args
       }
       if (cj < nco) {
         double *aj = cacc + (long) cj * W;
-        storeu(aj, loadu(aj) + Sj);
+        storeu(aj, loadu(aj) + pass.end_j(Sj));
       }
     }
     double *ai = cacc + (long) ci * W;
     for (int li = 0; li < ni; li++) {
       double t = 0.0;
       for (int l = 0; l < W; l++) t += Si[li][l];
-      ai[li] += t;
+      ai[li] += pass.end_i(I, li, t);
     }
   }
 }
 
-// continuity (PairSPHTVF::eval_continuity); DIFF: density diffusion (delta)
+// continuity (PairSPHTVF::eval_continuity); DIFF: density diffusion (delta).
+// Without diffusion the densities are factored out of the sums: atom i
+// sums vol_j (v_ij . x_ij) g and takes rho_i once at the end (end_i), the
+// atoms j sum vol_i (v_ij . x_ij) g and take rho_j (0 for a boundary atom)
+// once per cluster pair (end_j)
 template <class K, int DIFF> struct ClusterContinuity {
   using R = SPHCluster::CRec;
   double cutsq, hinv, dnorm, ddiff;
-  D lane, jx, jy, jvx, jvy, jrho, vol_j;
+  D lane, jx, jy, jvx, jvy, jrho, vol_j, rhof_j;
   M every, fluid_j;
   SPH_SIMD_CFN explicit ClusterContinuity(const SPHSimd::Args &a) :
       cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), ddiff(a.ddiff), lane(lanes())
@@ -523,6 +529,12 @@ template <class K, int DIFF> struct ClusterContinuity {
     const D jvol = loadu(J + R::VOL * W);
     fluid_j = jvol > 0.0;
     vol_j = vabs(jvol);
+    rhof_j = fluid_j ? jrho : D{};
+  }
+  SPH_SIMD_CFN __attribute__((always_inline)) D end_j(D Sj) const { return DIFF ? Sj : Sj * rhof_j; }
+  SPH_SIMD_CFN __attribute__((always_inline)) double end_i(const double *I, int li, double t) const
+  {
+    return DIFF ? t : t * I[R::RHO * W + li];
   }
   SPH_SIMD_CFN __attribute__((always_inline)) bool row(const double *I, int li, int diag, D &Si, D &Sj,
                                                       D &g) const
@@ -547,9 +559,8 @@ template <class K, int DIFF> struct ClusterContinuity {
       const D tj = vol_i * (jrho * vce - dd);
       Sj += fluid_j ? tj : z;
     } else {
-      Si += vol_j * (rho_i * vce);
-      const D tj = vol_i * (jrho * vce);
-      Sj += fluid_j ? tj : z;
+      Si += vol_j * vce;
+      Sj += vol_i * vce;
     }
     return true;
   }
@@ -574,6 +585,8 @@ template <class K> struct ClusterDensity {
     jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
     fluid_j = loadu(J + R::VOL * W) > 0.0;
   }
+  SPH_SIMD_CFN __attribute__((always_inline)) D end_j(D Sj) const { return Sj; }
+  SPH_SIMD_CFN __attribute__((always_inline)) double end_i(const double *, int, double t) const { return t; }
   SPH_SIMD_CFN __attribute__((always_inline)) bool row(const double *I, int li, int diag, D &Si, D &Sj,
                                                       D &g) const
   {
@@ -610,8 +623,9 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
   for (int ci = 0; ci < nco; ci++) {
     const double *I = crec + (long) ci * NF * W;
     const int ni = cnreal[ci];
-    D Fx[W], Fy[W], Bx[W], By[W], Ti[W];
-    for (int l = 0; l < W; l++) Fx[l] = Fy[l] = Bx[l] = By[l] = Ti[l] = z;
+    // per lane: force, the sum of s x_ij (background force -pb s x_ij), torque
+    D Fx[W], Fy[W], Sx[W], Sy[W], Ti[W];
+    for (int l = 0; l < W; l++) Fx[l] = Fy[l] = Sx[l] = Sy[l] = Ti[l] = z;
     const int pend = cfirst[ci + 1];
     for (int p = cfirst[ci]; p < pend; p++) {
       const int cj = clist[p];
@@ -622,6 +636,7 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
       const D jdtx = loadu(J + R::DTX * W), jdty = loadu(J + R::DTY * W);
       const D jrho = loadu(J + R::RHO * W), jp = loadu(J + R::P * W), jvol = loadu(J + R::VOL * W);
       const M fluid_j = jvol > 0.0;
+      const int bound_j = V::any(~fluid_j);    // a boundary atom (or padding) in cluster j
       const D vol_j = vabs(jvol), volsq_j = vol_j * vol_j;
       D Gx = z, Gy = z, Hx = z, Hy = z, Tj = z;
       const unsigned char *gm = cgm + (long) p * W;
@@ -651,7 +666,6 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
         const D dtj = jdtx * dx + jdty * dy;
         const D s = (volsq_i + volsq_j) * g;
         const D pij = (jrho * p_i + rho_i * jp) / (rho_i + jrho);
-        const D sb = -pbg * s;
         // the lanes without a pair (g = 0) are zeroed, not just multiplied
         // by zero: between two boundary atoms, which the list never pairs,
         // pij can be inf / inf (a body's extrapolated pressure under an
@@ -661,44 +675,47 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
         D fy = s * (-pij * dy + eta * (I[R::VVY * W + li] - jvvy) + I[R::RVY * W + li] * dti + jrvy * dtj);
         fx = live ? fx : z;
         fy = live ? fy : z;
-        const D bx = sb * dx, by = sb * dy;
+        const D sx = s * dx, sy = s * dy;
         Fx[li] += fx;
         Fy[li] += fy;
-        Bx[li] += bx;
-        By[li] += by;
-        // the lever torque of boundary atoms (accumulator slot 2)
-        const D tq = -0.5 * (dx * fy - dy * fx);
-        Ti[li] += fluid_i ? z : tq;
-        Tj += fluid_j ? z : tq;
+        Sx[li] += sx;
+        Sy[li] += sy;
         Gx += fx;
         Gy += fy;
-        Hx += bx;
-        Hy += by;
+        Hx += sx;
+        Hy += sy;
+        // the lever torque of boundary atoms (accumulator slot 2), where
+        // one of the pair is one
+        if (!fluid_i || bound_j) {
+          const D tq = -0.5 * (dx * fy - dy * fx);
+          if (!fluid_i) Ti[li] += tq;
+          Tj += fluid_j ? z : tq;
+        }
       }
       if (cj < nco) {
         double *aj = cacc + (long) cj * NA * W;
         storeu(aj, loadu(aj) - Gx);
         storeu(aj + W, loadu(aj + W) - Gy);
-        storeu(aj + 2 * W, loadu(aj + 2 * W) + Tj);
-        storeu(aj + 3 * W, loadu(aj + 3 * W) - Hx);
-        storeu(aj + 4 * W, loadu(aj + 4 * W) - Hy);
+        if (bound_j) storeu(aj + 2 * W, loadu(aj + 2 * W) + Tj);
+        storeu(aj + 3 * W, loadu(aj + 3 * W) + pbg * Hx);
+        storeu(aj + 4 * W, loadu(aj + 4 * W) + pbg * Hy);
       }
     }
     double *ai = cacc + (long) ci * NA * W;
     for (int li = 0; li < ni; li++) {
-      double fx = 0.0, fy = 0.0, t = 0.0, bx = 0.0, by = 0.0;
+      double fx = 0.0, fy = 0.0, t = 0.0, sx = 0.0, sy = 0.0;
       for (int l = 0; l < W; l++) {
         fx += Fx[li][l];
         fy += Fy[li][l];
         t += Ti[li][l];
-        bx += Bx[li][l];
-        by += By[li][l];
+        sx += Sx[li][l];
+        sy += Sy[li][l];
       }
       ai[li] += fx;
       ai[W + li] += fy;
       ai[2 * W + li] += t;
-      ai[3 * W + li] += bx;
-      ai[4 * W + li] += by;
+      ai[3 * W + li] -= pbg * sx;
+      ai[4 * W + li] -= pbg * sy;
     }
   }
 }
