@@ -793,6 +793,7 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
   a.cacc = clusters.acc.data();
   a.cgs = clusters.g.data();
   a.cgm = clusters.gmask.data();
+  a.crows = clusters.rows.data();
   a.use_cgs = 0;
 }
 

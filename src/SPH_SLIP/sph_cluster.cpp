@@ -91,11 +91,12 @@ void Clusters::assign(const double *x, const int *fluid, int nlocal, int nall, i
   nco = nc;
   cut_rows(x, nlocal, nall, bx0, ry0, binw, nbin, &rowbeg[nrow + 1]);
   has_fluid.assign(nc, 0);
+  slot_fluid.assign((size_t) nc * w, 0);
   xs.resize(2 * (size_t) nc * w);
   for (int c = 0; c < nc; c++)
     for (int l = 0; l < nreal[c]; l++) {
       const int i = atom[(size_t) c * w + l];
-      if (fluid[i]) has_fluid[c] = 1;
+      if (fluid[i]) has_fluid[c] = slot_fluid[(size_t) c * w + l] = 1;
       xs[2 * ((size_t) c * w + l)] = x[3 * (long) i];
       xs[2 * ((size_t) c * w + l) + 1] = x[3 * (long) i + 1];
     }
@@ -167,6 +168,24 @@ void Clusters::pairs(const double *x, double cut)
     std::sort(list.begin() + first[ci], list.end());
   }
   first[nco] = (int) list.size();
+  rows.assign(list.size(), 0);
+  for (int ci = 0; ci < nco; ci++)
+    for (int p = first[ci]; p < first[ci + 1]; p++) {
+      const int cj = list[p];
+      const double *bj = &bb[4 * (size_t) cj];
+      // ci == cj: the last atom has no partner after it
+      const int n = cj == ci ? nreal[ci] - 1 : nreal[ci];
+      unsigned m = 0;
+      for (int l = 0; l < n; l++) {
+        const int i = atom[(size_t) ci * w + l];
+        if (!slot_fluid[(size_t) ci * w + l] && !has_fluid[cj]) continue;
+        const double xi = x[3 * (long) i], yi = x[3 * (long) i + 1];
+        const double gx = std::max(0.0, std::max(bj[0] - xi, xi - bj[1]));
+        const double gy = std::max(0.0, std::max(bj[2] - yi, yi - bj[3]));
+        if (gx * gx + gy * gy < cutsq) m |= 1u << l;
+      }
+      rows[p] = (unsigned char) m;
+    }
 }
 
 double Clusters::memory_usage() const
@@ -174,5 +193,6 @@ double Clusters::memory_usage() const
   return (double) (atom.capacity() + nreal.capacity() + first.capacity() + list.capacity() +
                    key.capacity() + order.capacity() + count.capacity()) * sizeof(int) +
       (double) (row_of.capacity() + rowbeg.capacity() + byx.capacity()) * sizeof(int) +
+      (double) (rows.capacity() + gmask.capacity() + has_fluid.capacity() + slot_fluid.capacity()) +
       (double) (rec.capacity() + acc.capacity() + g.capacity() + bb.capacity() + xs.capacity()) * sizeof(double);
 }

@@ -54,6 +54,11 @@ namespace SPHCluster {
     std::vector<int> nreal;    // atoms per cluster
     std::vector<int> first;    // the pairs of owned cluster ci: list[first[ci] .. first[ci + 1])
     std::vector<int> list;
+    // per cluster pair: bit l set if atom l of cluster i can have a pair in
+    // cluster j before the next rebuild (within cut of cluster j's box, the
+    // roles allow one, and for ci == cj an atom j after it); about 0.4 of the
+    // rows are not, and the passes skip them without arithmetic
+    std::vector<unsigned char> rows;
     std::vector<double> rec, acc, g;    // records, accumulators, dW/dr / r packed (at most w * w per cluster pair)
     std::vector<unsigned char> gmask;   // the lanes of g per row (w per cluster pair)
 
@@ -79,6 +84,7 @@ namespace SPHCluster {
     std::vector<double> bb;     // per cluster: xlo, xhi, ylo, yhi
     std::vector<double> xs;     // per slot: x, y at assign()
     std::vector<char> has_fluid;
+    std::vector<char> slot_fluid;    // per slot: a fluid atom
     void cut_rows(const double *x, int lo, int hi, double x0, double y0, double binw, int nbin, int *rb);
   };
 

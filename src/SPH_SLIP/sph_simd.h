@@ -133,6 +133,7 @@ namespace SPHSimd {
     const double *crec;
     double *cacc, *cgs;
     unsigned char *cgm;    // per row (W per cluster pair): the lanes of cgs' packed g
+    const unsigned char *crows;    // per cluster pair: the rows that can have a pair (Clusters::rows)
     int use_cgs;
   };
 

@@ -466,6 +466,7 @@ template <class P> static SPH_SIMD_CFN void cluster_sum_loop(const SPHSimd::Args
   const double *__restrict crec = a.crec;
   double *__restrict cacc = a.cacc, *__restrict gq = a.cgs;
   unsigned char *__restrict cgm = a.cgm;
+  const unsigned char *__restrict crows = a.crows;
   const D z = D{};
   for (int ci = 0; ci < nco; ci++) {
     const double *I = crec + (long) ci * NF * W;
@@ -479,13 +480,14 @@ template <class P> static SPH_SIMD_CFN void cluster_sum_loop(const SPHSimd::Args
       D Sj = z;
       unsigned char *gm = cgm + (long) p * W;
       const int diag = cj == ci;
-      // every slot of ci, the padding too (its pairs are all masked), so
-      // that the loop unrolls and the sums of i stay in registers; a
+      const unsigned rows = crows[p];
+      // every slot of ci, so that the loop unrolls and the sums of i stay in
+      // registers, but only the rows that can have a pair evaluated; a
       // boundary atom i sums too, into a slot the caller ignores
 #pragma GCC unroll 8
       for (int li = 0; li < W; li++) {
         D g;
-        if (pass.row(I, li, diag, Si[li], Sj, g)) {
+        if (((rows >> li) & 1u) && pass.row(I, li, diag, Si[li], Sj, g)) {
           const int m = V::put(gq, g);
           gm[li] = (unsigned char) m;
           gq += __builtin_popcount(m);
@@ -616,7 +618,7 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
   const int nco = a.nco;
   const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
   const double *__restrict crec = a.crec, *__restrict gq = a.cgs;
-  const unsigned char *__restrict cgm = a.cgm;
+  const unsigned char *__restrict cgm = a.cgm, *__restrict crows = a.crows;
   double *__restrict cacc = a.cacc;
   const D lane = lanes(), z = D{};
   const M every = lane >= 0.0;
@@ -655,6 +657,7 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
           g = V::get(gq, m);
           gq += __builtin_popcount(m);
         } else {
+          if (!((crows[p] >> li) & 1u)) continue;
           const D rsq = dx * dx + dy * dy;
           const M valid = (rsq < cutsq) & (fluid_i ? every : fluid_j) & (lane > (double) (diag ? li : -1));
           if (!V::any(valid)) continue;
