@@ -607,9 +607,6 @@ void PairSPHTVF::compute(int eflag, int vflag)
       gcache_build == neighbor->ncalls && gcache_prune == prune_count;
   gcache_valid = 0;
 
-  if (dim == 2) gather<2>(nall);
-  else gather<3>(nall);
-
   // the vectorised force loop of the staged density (bit-identical to
   // eval<K, NEWTON, DIM, 0> with ordered sums); a step with a per-pair
   // virial tally takes the scalar loop. Not an energy tally: this style has
@@ -625,21 +622,48 @@ void PairSPHTVF::compute(int eflag, int vflag)
   if (simd_force) simd_args(args);
   // one viscosity (eta_all), as init_style() found; a fix adapt may have
   // changed a pair since: then this step takes the list
-  if (simd_force && args.eta_all >= 0.0 && use_clusters()) {
+  const int on_clusters = simd_force && args.eta_all >= 0.0 && use_clusters();
+  if (on_clusters) {
     using L = Layout<2>;
-    using R = SPHCluster::FRec;
-    static constexpr int field[R::NF] = {L::X, L::X + 1, L::VVISC, L::VVISC + 1, L::RV, L::RV + 1,
-                                         L::DVT, L::DVT + 1, L::RHO, L::P, L::VOL};
-    const double pad[R::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0, 0, 0, 0, 0, 0, eos.rho0, 0, -1.0};
-    pack_clusters<R::NF, L::SIZE>(field, pad);
+    pack_force_records();
     args.use_cgs = cl_g_valid && cl_g_step == update->ntimestep && cl_g_build == cl_builds;
     const int w = clusters.w;
     constexpr int NA = SPHCluster::NACC;
     static_assert(NA == L::ASIZE && L::F == 0 && L::DRHO == 2 && L::FB == 3, "accumulator order");
-    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * NA * w, 0.0);
+    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nco * NA * w, 0.0);
     SPHSimd::cluster_force(simd_variant, args);
+    cl_g_valid = 0;
     const double *ca = clusters.acc.data();
     const int *atom_of = clusters.atom.data(), *nreal = clusters.nreal.data();
+    if (!cbodies) {
+      // no contact pass: the sums of each owned atom are complete here (a
+      // ghost's are made on its owner's rank), so they go straight to f,
+      // the background force and the lever torque, as scatter() sets them,
+      // and the ghosts' are zero: no records, no accumulators per atom, no
+      // reverse communication
+      double **f = atom->f;
+      const int *mask = atom->mask, fbit = fix_tvf->groupbit;
+      for (int c = 0; c < clusters.nco; c++) {
+        const double *cc = ca + (size_t) c * NA * w;
+        for (int l = 0; l < nreal[c]; l++) {
+          const int i = atom_of[(size_t) c * w + l];
+          f[i][0] += cc[l];
+          f[i][1] += cc[w + l];
+          bgforce[i][0] = cc[3 * w + l];
+          bgforce[i][1] = cc[4 * w + l];
+          bgforce[i][2] = 0.0;
+          lever[i] = (mask[i] & fbit) ? 0.0 : cc[2 * w + l];
+        }
+      }
+      for (int i = nlocal; i < nall; i++) {
+        bgforce[i][0] = bgforce[i][1] = bgforce[i][2] = 0.0;
+        lever[i] = 0.0;
+      }
+      if (vflag_fdotr) virial_fdotr_compute();
+      return;
+    }
+    // the contact pass adds to the per-atom accumulators
+    gather<2>(nall);
     for (int c = 0; c < clusters.nco; c++) {
       const double *cc = ca + (size_t) c * NA * w;
       for (int l = 0; l < nreal[c]; l++) {
@@ -647,6 +671,11 @@ void PairSPHTVF::compute(int eflag, int vflag)
         for (int k = 0; k < NA; k++) ai[k] += cc[k * w + l];
       }
     }
+  } else {
+    if (dim == 2) gather<2>(nall);
+    else gather<3>(nall);
+  }
+  if (on_clusters) {
   } else if (simd_force) {
     args.acc = acc;
     args.use_gcache = gcache_use;
@@ -867,14 +896,12 @@ void PairSPHTVF::update_clusters()
 void PairSPHTVF::cluster_sums(SPHSimd::Args &args, int density)
 {
   update_clusters();
-  static constexpr int field[SPHCluster::CRec::NF] = {0, 1, 2, 3, 4, 5};    // CLayout<2>
-  const double pad[SPHCluster::CRec::NF] = {SPHCluster::FAR, SPHCluster::FAR, 0.0, 0.0, eos.rho0, -1.0};
-  pack_clusters<SPHCluster::CRec::NF, CLayout<2>::SIZE>(field, pad);
+  pack_sum_records();
   const double mass_all = args.mass_all;
   simd_args(args);
   args.mass_all = mass_all;
   const int w = clusters.w;
-  std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nc * w, 0.0);
+  std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nco * w, 0.0);
   if (density) SPHSimd::cluster_density(simd_variant, args);
   else SPHSimd::cluster_continuity(simd_variant, args);
   const double *ca = clusters.acc.data();
@@ -885,13 +912,17 @@ void PairSPHTVF::cluster_sums(SPHSimd::Args &args, int density)
   cl_g_build = cl_builds;
 }
 
-// the records of adata (SIZE doubles per atom) into the clusters' structure
-// of arrays: NF fields, field f from record slot field[f], pad[f] for the
-// padding slots
-template <int NF, int SIZE>
-void PairSPHTVF::pack_clusters(const int (&field)[NF], const double (&pad)[NF])
+// the records of the clusters (structure of arrays, sph_cluster.h) straight
+// from the atom arrays, with what gather_continuity() and gather() compute
+// per atom; padding slots: far away, at rest, a boundary atom
+void PairSPHTVF::pack_sum_records()
 {
+  using R = SPHCluster::CRec;
+  constexpr int NF = R::NF;
   const int w = clusters.w;
+  double **x = atom->x, **v = atom->v;
+  const double *rho = atom->rho, *mass = atom->mass;
+  const int *type = atom->type, *mask = atom->mask, fbit = fix_tvf->groupbit;
   double *rec = clusters.rec.data();
   const int *atom_of = clusters.atom.data();
   for (int c = 0; c < clusters.nc; c++) {
@@ -899,11 +930,64 @@ void PairSPHTVF::pack_clusters(const int (&field)[NF], const double (&pad)[NF])
     double *r = rec + (size_t) c * NF * w;
     for (int l = 0; l < w; l++) {
       const int i = at[l];
-      if (i >= 0) {
-        const double *a = adata + (bigint) i * SIZE;
-        for (int f = 0; f < NF; f++) r[f * w + l] = a[field[f]];
-      } else
-        for (int f = 0; f < NF; f++) r[f * w + l] = pad[f];
+      if (i < 0) {
+        r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
+        r[R::VX * w + l] = r[R::VY * w + l] = 0.0;
+        r[R::RHO * w + l] = eos.rho0;
+        r[R::VOL * w + l] = -1.0;
+        continue;
+      }
+      r[R::X * w + l] = x[i][0];
+      r[R::Y * w + l] = x[i][1];
+      r[R::VX * w + l] = v[i][0];
+      r[R::VY * w + l] = v[i][1];
+      r[R::RHO * w + l] = rho[i];
+      const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group)
+      r[R::VOL * w + l] = (mask[i] & fbit) ? vol : -vol;
+    }
+  }
+}
+
+void PairSPHTVF::pack_force_records()
+{
+  using R = SPHCluster::FRec;
+  constexpr int NF = R::NF;
+  const int w = clusters.w;
+  double **x = atom->x, **v = atom->v, **vaux = fix_tvf->vaux;
+  const double *rho = atom->rho, *mass = atom->mass;
+  const int *type = atom->type, *mask = atom->mask, fbit = fix_tvf->groupbit;
+  const int transport = fix_tvf->transport;
+  double *rec = clusters.rec.data();
+  const int *atom_of = clusters.atom.data();
+  for (int c = 0; c < clusters.nc; c++) {
+    const int *at = atom_of + (size_t) c * w;
+    double *r = rec + (size_t) c * NF * w;
+    for (int l = 0; l < w; l++) {
+      const int i = at[l];
+      if (i < 0) {
+        r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
+        for (int f = R::VVX; f <= R::DTY; f++) r[f * w + l] = 0.0;
+        r[R::RHO * w + l] = eos.rho0;
+        r[R::P * w + l] = 0.0;
+        r[R::VOL * w + l] = -1.0;
+        continue;
+      }
+      const int fluid = (mask[i] & fbit) ? 1 : 0;
+      r[R::X * w + l] = x[i][0];
+      r[R::Y * w + l] = x[i][1];
+      r[R::RHO * w + l] = rho[i];
+      r[R::P * w + l] = eos.pressure(rho[i]);
+      const double vol = mass[type[i]] / fabs(rho[i]);
+      r[R::VOL * w + l] = fluid ? vol : -vol;
+      for (int k = 0; k < 2; k++)
+        if (fluid) {
+          r[(R::VVX + k) * w + l] = v[i][k];
+          r[(R::RVX + k) * w + l] = 0.5 * rho[i] * v[i][k];    // 1/2 of the A-term average
+          r[(R::DTX + k) * w + l] = transport ? vaux[i][k] - v[i][k] : 0.0;
+        } else {
+          r[(R::VVX + k) * w + l] = vaux[i][k];
+          r[(R::RVX + k) * w + l] = r[(R::DTX + k) * w + l] = 0.0;
+        }
     }
   }
 }
@@ -1134,7 +1218,7 @@ void PairSPHTVF::density_summation()
     // the cluster layout: each owned atom's sum complete on this rank, and
     // dW/dr / r left for the force loop of this step
     const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-    gather_continuity<2>(nall);
+    gather_continuity<2>(nall, 0);
     double w0, dw;
     switch (kernel.type) {
       case SPHKernel::QUINTIC: SPHKernel::Quintic::eval(0.0, w0, dw); break;
@@ -1157,8 +1241,8 @@ void PairSPHTVF::density_summation()
     // vectorised (bit-identical to eval_density with simd/sum ordered); it
     // leaves the force loop of this step the packed pairs, as continuity() does
     const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-    if (domain->dimension == 2) gather_continuity<2>(nall);
-    else gather_continuity<3>(nall);
+    if (domain->dimension == 2) gather_continuity<2>(nall, 1);
+    else gather_continuity<3>(nall, 1);
     double w0, dw;
     switch (kernel.type) {
       case SPHKernel::QUINTIC: SPHKernel::Quintic::eval(0.0, w0, dw); break;
@@ -1253,10 +1337,11 @@ void PairSPHTVF::continuity()
   if (atom->nmax > nmax) grow(atom->nmax);
   const int newton = force->newton_pair, dim = domain->dimension;
   const int nall = atom->nlocal + atom->nghost;
-  if (dim == 2) gather_continuity<2>(nall);
-  else gather_continuity<3>(nall);
+  const int clustered = simd_variant != SPHSimd::SCALAR && use_clusters();
+  if (dim == 2) gather_continuity<2>(nall, !clustered);
+  else gather_continuity<3>(nall, 1);
   int on_clusters = 0;
-  if (simd_variant != SPHSimd::SCALAR && use_clusters()) {
+  if (clustered) {
     SPHSimd::Args args;
     cluster_sums(args, 0);
     on_clusters = 1;
@@ -1298,7 +1383,7 @@ void PairSPHTVF::continuity()
 // adata buffer, which compute() refills after this pass: the loop reads one
 // contiguous record per neighbour instead of five atom arrays; and room for
 // dW/dr / r of every list entry
-template <int DIM> void PairSPHTVF::gather_continuity(int nall)
+template <int DIM> void PairSPHTVF::gather_continuity(int nall, int records)
 {
   using C = CLayout<DIM>;
   static_assert(C::SIZE <= Layout<DIM>::SIZE, "continuity record fits in adata");
@@ -1306,15 +1391,18 @@ template <int DIM> void PairSPHTVF::gather_continuity(int nall)
   double *rho = atom->rho, *mass = atom->mass;
   int *type = atom->type, *mask = atom->mask;
   const int fluidbit = fix_tvf->groupbit;
-  for (int i = 0; i < nall; i++) {
-    double *a = adata + (bigint) i * C::SIZE;
-    for (int k = 0; k < DIM; k++) a[C::X + k] = x[i][k], a[C::V + k] = v[i][k];
-    a[C::RHO] = rho[i];
-    const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group), as in gather()
-    a[C::VOL] = (mask[i] & fluidbit) ? vol : -vol;
-    rhosum[i] = 0.0;
-  }
-  pad_record<DIM, C>(nall);
+  if (records) {
+    for (int i = 0; i < nall; i++) {
+      double *a = adata + (bigint) i * C::SIZE;
+      for (int k = 0; k < DIM; k++) a[C::X + k] = x[i][k], a[C::V + k] = v[i][k];
+      a[C::RHO] = rho[i];
+      const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group), as in gather()
+      a[C::VOL] = (mask[i] & fluidbit) ? vol : -vol;
+      rhosum[i] = 0.0;
+    }
+    pad_record<DIM, C>(nall);
+  } else
+    for (int i = 0; i < atom->nlocal; i++) rhosum[i] = 0.0;    // the cluster passes add to owned atoms only
 
   const PairList &pl = pairs();
   const int inum = pl.inum;

@@ -183,7 +183,8 @@ class PairSPHTVF : public Pair {
   int use_clusters();
   int one_viscosity() const;
   void update_clusters();
-  template <int NF, int SIZE> void pack_clusters(const int (&field)[NF], const double (&pad)[NF]);
+  void pack_sum_records();
+  void pack_force_records();
   void cluster_sums(SPHSimd::Args &args, int density);
 
   void allocate();
@@ -191,7 +192,7 @@ class PairSPHTVF : public Pair {
   int simd_logged;
   std::string prune_logged;
   template <int DIM> void gather(int);
-  template <int DIM> void gather_continuity(int);
+  template <int DIM> void gather_continuity(int, int records);
   template <int DIM, class R> void pad_record(int);
   void simd_args(SPHSimd::Args &);
   template <int DIM> void scatter(int);
