@@ -631,7 +631,16 @@ void PairSPHTVF::compute(int eflag, int vflag)
     constexpr int NA = SPHCluster::NACC;
     static_assert(NA == L::ASIZE && L::F == 0 && L::DRHO == 2 && L::FB == 3, "accumulator order");
     std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nco * NA * w, 0.0);
+    // the virial from the pairs (fdotr cannot give it here: see
+    // cluster_force_loop); the contact pass adds its own
+    double vir[3] = {0.0, 0.0, 0.0};
+    if (vflag_fdotr) args.cvir = vir;
     SPHSimd::cluster_force(simd_variant, args);
+    if (vflag_fdotr) {
+      virial[0] += vir[0];
+      virial[1] += vir[1];
+      virial[3] += vir[2];
+    }
     cl_g_valid = 0;
     const double *ca = clusters.acc.data();
     const int *atom_of = clusters.atom.data(), *nreal = clusters.nreal.data();
@@ -659,7 +668,6 @@ void PairSPHTVF::compute(int eflag, int vflag)
         bgforce[i][0] = bgforce[i][1] = bgforce[i][2] = 0.0;
         lever[i] = 0.0;
       }
-      if (vflag_fdotr) virial_fdotr_compute();
       return;
     }
     // the contact pass adds to the per-atom accumulators
@@ -691,10 +699,10 @@ void PairSPHTVF::compute(int eflag, int vflag)
   if (dim == 2) { if (newton) { SPH_TVF_EVAL2(K, 1, 2) } else { SPH_TVF_EVAL2(K, 0, 2) } } \
   else { if (newton) { SPH_TVF_EVAL2(K, 1, 3) } else { SPH_TVF_EVAL2(K, 0, 3) } }          \
   if (cbodies) {                                                          \
-    if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal, cbodies, cwalls)                \
-                         : eval_contact<K, 0, 2>(nlocal, cbodies, cwalls);               \
-    else newton ? eval_contact<K, 1, 3>(nlocal, cbodies, cwalls)                         \
-                : eval_contact<K, 0, 3>(nlocal, cbodies, cwalls);                        \
+    if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal, cbodies, cwalls, on_clusters)   \
+                         : eval_contact<K, 0, 2>(nlocal, cbodies, cwalls, on_clusters);  \
+    else newton ? eval_contact<K, 1, 3>(nlocal, cbodies, cwalls, 0)                      \
+                : eval_contact<K, 0, 3>(nlocal, cbodies, cwalls, 0);                     \
   }
   switch (kernel.type) {
     case SPHKernel::QUINTIC: SPH_TVF_EVAL(SPHKernel::Quintic); break;
@@ -712,7 +720,7 @@ void PairSPHTVF::compute(int eflag, int vflag)
     comm_reverse = 3;
     SPHSlipCompat::reverse_comm(comm, this);
   }
-  if (vflag_fdotr) virial_fdotr_compute();
+  if (vflag_fdotr && !on_clusters) virial_fdotr_compute();
 }
 
 /* ----------------------------------------------------------------------
@@ -823,6 +831,7 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
   a.cgs = clusters.g.data();
   a.cgm = clusters.gmask.data();
   a.crows = clusters.rows.data();
+  a.cvir = nullptr;
   a.use_cgs = 0;
 }
 
@@ -1142,8 +1151,11 @@ template <class K, int NEWTON, int DIM, int CONT> void PairSPHTVF::eval(int nloc
 ------------------------------------------------------------------------- */
 
 template <class K, int NEWTON, int DIM>
-void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
+void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls, int on_clusters)
 {
+  // after the cluster force loop the fdotr virial is not summed from the
+  // forces: this pass adds the virial of its pairs itself (as ev_tally)
+  const int vtally = on_clusters && vflag_fdotr;
   using L = Layout<DIM>;
   int *type = atom->type, *mask = atom->mask;
   const int either = bodies | walls;
@@ -1198,6 +1210,12 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls)
       if (evflag)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
                      d[1], DIM == 3 ? d[DIM - 1] : 0.0);
+      if (DIM == 2 && vtally) {
+        const double wv = (NEWTON || j < nlocal) ? 1.0 : 0.5;
+        virial[0] += wv * d[0] * F[0];
+        virial[1] += wv * d[1] * F[1];
+        virial[3] += wv * d[0] * F[1];
+      }
       c->pairs++;
     }
   }

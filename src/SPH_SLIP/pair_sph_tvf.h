@@ -198,7 +198,7 @@ class PairSPHTVF : public Pair {
   template <int DIM> void scatter(int);
   template <class K, int NEWTON, int DIM, int CONT> void eval(int);
   template <class K, int NEWTON, int DIM> void eval_continuity();
-  template <class K, int NEWTON, int DIM> void eval_contact(int, int, int);
+  template <class K, int NEWTON, int DIM> void eval_contact(int, int, int, int on_clusters);
   template <class K> void eval_density();
   void finish_density();
 };

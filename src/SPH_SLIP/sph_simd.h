@@ -134,6 +134,9 @@ namespace SPHSimd {
     double *cacc, *cgs;
     unsigned char *cgm;    // per row (W per cluster pair): the lanes of cgs' packed g
     const unsigned char *crows;    // per cluster pair: the rows that can have a pair (Clusters::rows)
+    // the force loop's virial (xx, yy, xy of x_ij f_ij), when not null: an
+    // owned-ghost pair is evaluated on both sides, each side counts half
+    double *cvir;
     int use_cgs;
   };
 

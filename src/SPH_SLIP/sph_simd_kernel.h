@@ -609,8 +609,11 @@ template <class K> struct ClusterDensity {
   }
 };
 
-// CG: dW/dr / r from the continuity pass of this step (a.cgs), else computed
-template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPHSimd::Args &a)
+// CG: dW/dr / r from the continuity pass of this step (a.cgs), else
+// computed; VIR: the virial of the pairs (a.cvir). LAMMPS' fdotr sum of the
+// forces would be wrong here: an owned-ghost pair gives its owned atom its
+// force on each side, and none to the ghost image
+template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(const SPHSimd::Args &a)
 {
   using R = SPHCluster::FRec;
   constexpr int NF = R::NF, NA = SPHCluster::NACC;
@@ -622,6 +625,7 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
   double *__restrict cacc = a.cacc;
   const D lane = lanes(), z = D{};
   const M every = lane >= 0.0;
+  D Vxx = z, Vyy = z, Vxy = z;
   for (int ci = 0; ci < nco; ci++) {
     const double *I = crec + (long) ci * NF * W;
     const int ni = cnreal[ci];
@@ -641,6 +645,7 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
       const int bound_j = V::any(~fluid_j);    // a boundary atom (or padding) in cluster j
       const D vol_j = vabs(jvol), volsq_j = vol_j * vol_j;
       D Gx = z, Gy = z, Hx = z, Hy = z, Tj = z;
+      D Pxx = z, Pyy = z, Pxy = z;
       const unsigned char *gm = cgm + (long) p * W;
       const int diag = cj == ci;
       // every slot of ci, as in the continuity pass (padding: all masked)
@@ -687,6 +692,11 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
         Gy += fy;
         Hx += sx;
         Hy += sy;
+        if (VIR) {
+          Pxx += dx * fx;
+          Pyy += dy * fy;
+          Pxy += dx * fy;
+        }
         // the lever torque of boundary atoms (accumulator slot 2), where
         // one of the pair is one
         if (!fluid_i || bound_j) {
@@ -702,6 +712,12 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
         if (bound_j) storeu(aj + 2 * W, loadu(aj + 2 * W) + Tj);
         storeu(aj + 3 * W, loadu(aj + 3 * W) + pbg * Hx);
         storeu(aj + 4 * W, loadu(aj + 4 * W) + pbg * Hy);
+      }
+      if (VIR) {
+        const double wv = cj < nco ? 1.0 : 0.5;
+        Vxx += wv * Pxx;
+        Vyy += wv * Pyy;
+        Vxy += wv * Pxy;
       }
     }
     double *ai = cacc + (long) ci * NA * W;
@@ -720,6 +736,11 @@ template <class K, int CG> static SPH_SIMD_CFN void cluster_force_loop(const SPH
       ai[3 * W + li] -= pbg * sx;
       ai[4 * W + li] -= pbg * sy;
     }
+  }
+  if (VIR) {
+    double v[3] = {0.0, 0.0, 0.0};
+    for (int l = 0; l < W; l++) v[0] += Vxx[l], v[1] += Vyy[l], v[2] += Vxy[l];
+    for (int k = 0; k < 3; k++) a.cvir[k] = v[k];
   }
 }
 
@@ -761,17 +782,18 @@ SPH_SIMD_CFN void cluster_density(const SPHSimd::Args &a)
   }
 }
 
+template <class K> static SPH_SIMD_CFN void cluster_force_k(const SPHSimd::Args &a)
+{
+  if (a.cvir) a.use_cgs ? cluster_force_loop<K, 1, 1>(a) : cluster_force_loop<K, 0, 1>(a);
+  else a.use_cgs ? cluster_force_loop<K, 1, 0>(a) : cluster_force_loop<K, 0, 0>(a);
+}
+
 SPH_SIMD_CFN void cluster_force(const SPHSimd::Args &a)
 {
   switch (a.kernel) {
-    case SPHKernel::QUINTIC:
-      a.use_cgs ? cluster_force_loop<SPHKernel::Quintic, 1>(a) : cluster_force_loop<SPHKernel::Quintic, 0>(a);
-      break;
-    case SPHKernel::WENDLAND_C2:
-      a.use_cgs ? cluster_force_loop<SPHKernel::WendlandC2, 1>(a) : cluster_force_loop<SPHKernel::WendlandC2, 0>(a);
-      break;
-    default:
-      a.use_cgs ? cluster_force_loop<SPHKernel::WendlandC4, 1>(a) : cluster_force_loop<SPHKernel::WendlandC4, 0>(a);
+    case SPHKernel::QUINTIC: cluster_force_k<SPHKernel::Quintic>(a); break;
+    case SPHKernel::WENDLAND_C2: cluster_force_k<SPHKernel::WendlandC2>(a); break;
+    default: cluster_force_k<SPHKernel::WendlandC4>(a);
   }
 }
 

@@ -19,6 +19,7 @@ differences measured are printed (pytest -s)."""
 import os
 import pathlib
 import platform
+import re
 
 import numpy as np
 import pytest
@@ -416,6 +417,9 @@ displace_atoms  all random 0.2 0.2 0.0 4711 units lattice
 pair_style      sph/tvf $(3*v_dx) c 10.0 rho0 1.0
 pair_coeff      * * 0.05
 neighbor        $(0.3*v_dx) bin
+# LAMMPS 2021's default delay 10 lets atoms move past the skin here
+# (dangerous builds): each layout then misses other pairs
+neigh_modify    delay 0 every 1 check yes
 fix             tvf all sph/tvf reset 10
 fix             2d all enforce2d
 compute         p all pressure NULL virial
@@ -447,8 +451,11 @@ def test_pair_virial_on_the_vector_path(tmp_path, variant):
     (newton on: LAMMPS' fdotr sum of the forces; with newton off LAMMPS
     asks for the pair's per-pair tally, and the scalar loop still runs on
     such steps), equals the scalar kernel's: bit for bit with simd/sum
-    ordered (the forces are), to 1e-9 with lane sums, with newton on and
-    off; and a per-atom virial (compute stress/atom, the scalar loop's
+    ordered (the forces are), to 1e-9 with lane sums and on clusters (whose
+    force loop sums the virial of its pairs: fdotr would count an owned atom
+    and a periodic image's owner, not the image; this gave 3.2 times the
+    scalar xx virial before), with newton on and off, clusters also on 2
+    ranks; and a per-atom virial (compute stress/atom, the scalar loop's
     per-pair tally) sums to the same global virial, -sum(s)/area = P, to
     1e-10 relative of its size."""
     deck = tmp_path / "in.virial"
@@ -465,9 +472,12 @@ def test_pair_virial_on_the_vector_path(tmp_path, variant):
 
 def _virial_runs(root, deck, variant, newton):
     ref = None
-    for kernel, sum_ in (("scalar", "lanes"), (variant, "ordered"), (variant, "lanes")):
-        wd = root / f"{kernel}-{sum_}"
-        run_variant(kernel, deck, wd, {"peratom": "no", "newton": newton, "box": BOX2D}, sum=sum_)
+    runs = [("scalar", "lanes", 1), (variant, "ordered", 1), (variant, "lanes", 1)]
+    if variant != "scalar":
+        runs += [(variant, "clusters", 1), (variant, "clusters", 2)]
+    for kernel, sum_, np_ in runs:
+        wd = root / f"{kernel}-{sum_}-np{np_}"
+        run_variant(kernel, deck, wd, {"peratom": "no", "newton": newton, "box": BOX2D}, np=np_, sum=sum_)
         rows = _thermo_rows((wd / "log.lammps").read_text())
         assert rows.shape == (9, 4) and np.abs(rows[1:, 1:]).min() > 0    # a virial to compare
         if ref is None:
@@ -476,3 +486,37 @@ def _virial_runs(root, deck, variant, newton):
             assert np.array_equal(rows, ref)
         else:
             assert np.abs(rows - ref).max() <= RTOL * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_cluster_virial_with_the_contact_pass(tmp_path, variant):
+    """With a body pressed onto a wall the contact pass runs after the
+    cluster force loop and adds the virial of its pairs itself (fdotr is not
+    summed on clusters): the pressure's virial of the flagship deck (beta
+    1.1 pressed onto the lower wall, as test_prune's pressed-ellipse) equals
+    the scalar kernel's to 1e-9 relative of its largest component."""
+    text = FLAGSHIP.read_text()
+    assert "thermo_style    custom step time" in text and "\nthermo          2000" in text
+    text = re.sub(r"thermo_style    custom step time.*", "compute pv all pressure NULL virial\n"
+                  "thermo_style    custom step c_pv[1] c_pv[2] c_pv[4]\n"
+                  "thermo_modify   format float %.17g norm no", text)
+    deck = tmp_path / "in.pressed"
+    deck.write_text(text.replace("\nthermo          2000", "\nthermo          20"))
+    variables = {"common": ELLIPSE_COMMON, "res": 3, "Re": 1, "beta": 1.1, "Lup": 100, "Y0": 0.0,
+                 "theta0": 30, "body_opts": "force 0 -40", "csound": 10, "tend": 0.6, "traj": "traj.dat"}
+    ref = None
+    for kernel, sum_ in (("scalar", "lanes"), (variant, "clusters")):
+        if kernel == variant == "scalar":
+            continue
+        wd = tmp_path / f"{kernel}-{sum_}"
+        run_variant(kernel, deck, wd, variables, sum=sum_)
+        rows = _thermo_rows((wd / "log.lammps").read_text())
+        traj = np.loadtxt(wd / "traj.dat")
+        assert (traj[:, 10] > 0).any()                     # the contact pass ran
+        if ref is None:
+            ref = rows
+            continue
+        assert rows.shape == ref.shape and rows.shape[0] > 10
+        rel = np.abs(rows[:, 1:] - ref[:, 1:]).max() / np.abs(ref[:, 1:]).max()
+        print(f"\npressed ellipse {variant} clusters: virial differs by {rel:.2e} relative")
+        assert rel <= RTOL, rel
