@@ -247,6 +247,16 @@ void PairSPHTVF::init_style()
     error->all(FLERR, "Pair style sph/tvf requires ghost velocities: use comm_modify vel yes");
 
   fix_tvf = FixSPHTVF::find(lmp, "Pair style sph/tvf");
+  // every pass (the list's and the clusters') takes the pairs within the
+  // cutoff from lists built with the skin as margin: only a check at every
+  // step keeps every atom within half the skin of its position at the build.
+  // LAMMPS 2021's default (delay 10) lets an SPH run with a thin skin miss
+  // pairs for a few steps ("Dangerous builds" at the end of the run)
+  if (comm->me == 0 && (neighbor->every > 1 || neighbor->delay > 0 || !neighbor->dist_check))
+    error->warning(FLERR, fmt::format("Pair sph/tvf: neigh_modify every {} delay {} check {} can let atoms move "
+                                      "past the skin between list builds, and pairs within the cutoff go "
+                                      "missing; use neigh_modify every 1 delay 0 check yes",
+                                      neighbor->every, neighbor->delay, neighbor->dist_check ? "yes" : "no"));
 
   kernel.set(kernel_type, domain->dimension, cut_global);
   // the bodies whose contact pairs this style evaluates (their fixes fill

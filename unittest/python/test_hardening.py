@@ -401,3 +401,22 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
         dev_s = np.abs(atoms[:, 4] - 1.0)
         tops = atoms[dev_s >= dev_s.max() * (1.0 - 1e-12)]
         assert any(f"at ({t[2]:.4g}, {t[3]:.4g}, 0)" in f["line"] for t in tops), (f["line"], tops)
+
+
+@pytest.mark.parametrize("neigh, warns", [("", True), ("neigh_modify every 1 delay 10 check yes", True),
+                                          ("neigh_modify every 2 delay 0 check yes", True),
+                                          ("neigh_modify every 1 delay 0 check no", True),
+                                          ("neigh_modify every 1 delay 0 check yes", False)])
+def test_neighbor_settings_that_can_miss_pairs_are_named(tmp_path, neigh, warns):
+    """Every pass takes its pairs from lists built with the skin as margin,
+    which holds only with a displacement check at every step. LAMMPS 2021's
+    default (delay 10) does not: pair sph/tvf names the setting at init (one
+    warning per run),
+    and says what to use; every 1 delay 0 check yes gives no warning."""
+    deck = tmp_path / "in.neigh"
+    deck.write_text("\n".join(SETUP + [WALL, neigh, "run 0"]) + "\n")
+    out = run_lmp(deck, tmp_path, {})
+    n = out.count("WARNING: Pair sph/tvf: neigh_modify every")
+    assert n == (1 if warns else 0), out[-3000:]
+    if warns:
+        assert "use neigh_modify every 1 delay 0 check yes" in out
