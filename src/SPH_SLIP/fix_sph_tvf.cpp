@@ -413,26 +413,31 @@ void FixSPHTVF::initial_integrate(int /*vflag*/)
   // timestep command does not call reset_dt()) must not leave the old step
   if (dtv != update->dt) reset_dt();
 
+  // the per-atom arrays by their contiguous storage (see store_kick)
+  double *x0 = nlocal ? x[0] : nullptr, *v0 = nlocal ? v[0] : nullptr;
+  double *u0 = nlocal ? vaux[0] : nullptr;
+  const double *k0 = nlocal ? kick[0] : nullptr;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double *k = kick[i];
-    v[i][0] += dtf * (k[0] + gx);
-    v[i][1] += dtf * (k[1] + gy);
-    v[i][2] += dtf * (k[2] + gz);
+    const double *k = k0 + NKICK * (bigint) i;
+    double *xi = x0 + 3 * (bigint) i, *vi = v0 + 3 * (bigint) i, *ui = u0 + 3 * (bigint) i;
+    vi[0] += dtf * (k[0] + gx);
+    vi[1] += dtf * (k[1] + gy);
+    vi[2] += dtf * (k[2] + gz);
     if (transport) {
-      vaux[i][0] = v[i][0] + dtb * k[4];
-      vaux[i][1] = v[i][1] + dtb * k[5];
-      vaux[i][2] = v[i][2] + dtb * k[6];
+      ui[0] = vi[0] + dtb * k[4];
+      ui[1] = vi[1] + dtb * k[5];
+      ui[2] = vi[2] + dtb * k[6];
     } else {
-      vaux[i][0] = v[i][0];
-      vaux[i][1] = v[i][1];
-      vaux[i][2] = v[i][2];
+      ui[0] = vi[0];
+      ui[1] = vi[1];
+      ui[2] = vi[2];
     }
-    const double drift2 = dtv * dtv * (vaux[i][0] * vaux[i][0] + vaux[i][1] * vaux[i][1] + vaux[i][2] * vaux[i][2]);
+    const double drift2 = dtv * dtv * (ui[0] * ui[0] + ui[1] * ui[1] + ui[2] * ui[2]);
     if (!(drift2 < maxdrift2)) unstable(i, sqrt(drift2) / maxdrift);
-    x[i][0] += dtv * vaux[i][0];
-    x[i][1] += dtv * vaux[i][1];
-    x[i][2] += dtv * vaux[i][2];
+    xi[0] += dtv * ui[0];
+    xi[1] += dtv * ui[1];
+    xi[2] += dtv * ui[2];
     if (!staged) rho[i] += dtf * k[3];
   }
 }
@@ -573,17 +578,20 @@ void FixSPHTVF::comm_ghosts()
 ------------------------------------------------------------------------- */
 
 // accelerations of atom i after the force: f/m, drho/dt, background
-static inline const double *store_kick(double **kick, int i, double **f, double **fb,
+// (the per-atom arrays by their contiguous storage, LAMMPS' memory->grow
+// layout: kick NKICK doubles per atom, f and fb 3; no pointer row to load)
+static inline const double *store_kick(double *kick, int i, const double *f, const double *fb,
                                        const double *drho, double rm)
 {
-  double *k = kick[i];
-  k[0] = f[i][0] * rm;
-  k[1] = f[i][1] * rm;
-  k[2] = f[i][2] * rm;
+  double *k = kick + NKICK * (bigint) i;
+  const double *fi = f + 3 * (bigint) i, *bi = fb + 3 * (bigint) i;
+  k[0] = fi[0] * rm;
+  k[1] = fi[1] * rm;
+  k[2] = fi[2] * rm;
   k[3] = drho[i];
-  k[4] = fb[i][0] * rm;
-  k[5] = fb[i][1] * rm;
-  k[6] = fb[i][2] * rm;
+  k[4] = bi[0] * rm;
+  k[5] = bi[1] * rm;
+  k[6] = bi[2] * rm;
   return k;
 }
 
@@ -591,22 +599,25 @@ void FixSPHTVF::final_integrate()
 {
   // store this step's accelerations (next first half kick, restart) and
   // apply the second half kick in one pass
-  double **v = atom->v, **f = atom->f, **fb = pair->bgforce;
+  double *v = atom->v[0];
+  const double *f = atom->f[0], *fb = pair->bgforce[0];
   double *rho = atom->rho, *drho = atom->drho, *mass = atom->mass;
   int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double ftm2v = force->ftm2v;
   const double gx = gravity[0], gy = gravity[1], gz = gravity[2];
+  double *kick0 = nlocal ? kick[0] : nullptr;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double *k = store_kick(kick, i, f, fb, drho, ftm2v / mass[type[i]]);
-    v[i][0] += dtf * (k[0] + gx);
-    v[i][1] += dtf * (k[1] + gy);
-    v[i][2] += dtf * (k[2] + gz);
+    const double *k = store_kick(kick0, i, f, fb, drho, ftm2v / mass[type[i]]);
+    double *vi = v + 3 * (bigint) i;
+    vi[0] += dtf * (k[0] + gx);
+    vi[1] += dtf * (k[1] + gy);
+    vi[2] += dtf * (k[2] + gz);
     if (!staged) rho[i] += dtf * k[3];
     // an unstable run stops here with a message, before a NaN position
     // reaches LAMMPS' binning (which can corrupt memory)
-    if (!std::isfinite(v[i][0] + v[i][1] + v[i][2] + rho[i])) unstable(i);
+    if (!std::isfinite(vi[0] + vi[1] + vi[2] + rho[i])) unstable(i);
   }
 }
 
@@ -629,14 +640,15 @@ void FixSPHTVF::unstable(int i, double drift)
 
 void FixSPHTVF::save_kick()
 {
-  double **f = atom->f, **fb = pair->bgforce;
+  const double *f = atom->f[0], *fb = pair->bgforce[0];
   double *drho = atom->drho, *mass = atom->mass;
   int *type = atom->type, *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double ftm2v = force->ftm2v;
+  double *kick0 = nlocal ? kick[0] : nullptr;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    store_kick(kick, i, f, fb, drho, ftm2v / mass[type[i]]);
+    store_kick(kick0, i, f, fb, drho, ftm2v / mass[type[i]]);
   }
 }
 

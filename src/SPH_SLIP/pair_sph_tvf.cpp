@@ -660,17 +660,17 @@ void PairSPHTVF::compute(int eflag, int vflag)
       // the background force and the lever torque, as scatter() sets them,
       // and the ghosts' are zero: no records, no accumulators per atom, no
       // reverse communication
-      double **f = atom->f;
+      double *f = atom->f[0], *fb = bgforce[0];    // contiguous (see pack_sum_records)
       const int *mask = atom->mask, fbit = fix_tvf->groupbit;
       for (int c = 0; c < clusters.nco; c++) {
         const double *cc = ca + (size_t) c * NA * w;
         for (int l = 0; l < nreal[c]; l++) {
           const int i = atom_of[(size_t) c * w + l];
-          f[i][0] += cc[l];
-          f[i][1] += cc[w + l];
-          bgforce[i][0] = cc[3 * w + l];
-          bgforce[i][1] = cc[4 * w + l];
-          bgforce[i][2] = 0.0;
+          f[3 * (bigint) i] += cc[l];
+          f[3 * (bigint) i + 1] += cc[w + l];
+          fb[3 * (bigint) i] = cc[3 * w + l];
+          fb[3 * (bigint) i + 1] = cc[4 * w + l];
+          fb[3 * (bigint) i + 2] = 0.0;
           lever[i] = (mask[i] & fbit) ? 0.0 : cc[2 * w + l];
         }
       }
@@ -939,7 +939,9 @@ void PairSPHTVF::pack_sum_records()
   using R = SPHCluster::CRec;
   constexpr int NF = R::NF;
   const int w = clusters.w;
-  double **x = atom->x, **v = atom->v;
+  // the per-atom arrays of 3 doubles by their contiguous storage: no
+  // pointer row per atom to load (LAMMPS' memory->create/grow layout)
+  const double *x = atom->x[0], *v = atom->v[0];
   const double *rho = atom->rho, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask, fbit = fix_tvf->groupbit;
   double *rec = clusters.rec.data();
@@ -956,10 +958,10 @@ void PairSPHTVF::pack_sum_records()
         r[R::VOL * w + l] = -1.0;
         continue;
       }
-      r[R::X * w + l] = x[i][0];
-      r[R::Y * w + l] = x[i][1];
-      r[R::VX * w + l] = v[i][0];
-      r[R::VY * w + l] = v[i][1];
+      r[R::X * w + l] = x[3 * (bigint) i];
+      r[R::Y * w + l] = x[3 * (bigint) i + 1];
+      r[R::VX * w + l] = v[3 * (bigint) i];
+      r[R::VY * w + l] = v[3 * (bigint) i + 1];
       r[R::RHO * w + l] = rho[i];
       const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group)
       r[R::VOL * w + l] = (mask[i] & fbit) ? vol : -vol;
@@ -972,7 +974,7 @@ void PairSPHTVF::pack_force_records()
   using R = SPHCluster::FRec;
   constexpr int NF = R::NF;
   const int w = clusters.w;
-  double **x = atom->x, **v = atom->v, **vaux = fix_tvf->vaux;
+  const double *x = atom->x[0], *v = atom->v[0], *vaux = fix_tvf->vaux[0];
   const double *rho = atom->rho, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask, fbit = fix_tvf->groupbit;
   const int transport = fix_tvf->transport;
@@ -992,19 +994,20 @@ void PairSPHTVF::pack_force_records()
         continue;
       }
       const int fluid = (mask[i] & fbit) ? 1 : 0;
-      r[R::X * w + l] = x[i][0];
-      r[R::Y * w + l] = x[i][1];
+      const double *xi = x + 3 * (bigint) i, *vi = v + 3 * (bigint) i, *ui = vaux + 3 * (bigint) i;
+      r[R::X * w + l] = xi[0];
+      r[R::Y * w + l] = xi[1];
       r[R::RHO * w + l] = rho[i];
       r[R::P * w + l] = eos.pressure(rho[i]);
       const double vol = mass[type[i]] / fabs(rho[i]);
       r[R::VOL * w + l] = fluid ? vol : -vol;
       for (int k = 0; k < 2; k++)
         if (fluid) {
-          r[(R::VVX + k) * w + l] = v[i][k];
-          r[(R::RVX + k) * w + l] = 0.5 * rho[i] * v[i][k];    // 1/2 of the A-term average
-          r[(R::DTX + k) * w + l] = transport ? vaux[i][k] - v[i][k] : 0.0;
+          r[(R::VVX + k) * w + l] = vi[k];
+          r[(R::RVX + k) * w + l] = 0.5 * rho[i] * vi[k];    // 1/2 of the A-term average
+          r[(R::DTX + k) * w + l] = transport ? ui[k] - vi[k] : 0.0;
         } else {
-          r[(R::VVX + k) * w + l] = vaux[i][k];
+          r[(R::VVX + k) * w + l] = ui[k];
           r[(R::RVX + k) * w + l] = r[(R::DTX + k) * w + l] = 0.0;
         }
     }
