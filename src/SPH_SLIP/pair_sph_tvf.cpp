@@ -252,11 +252,13 @@ void PairSPHTVF::init_style()
   // step keeps every atom within half the skin of its position at the build.
   // LAMMPS 2021's default (delay 10) lets an SPH run with a thin skin miss
   // pairs for a few steps ("Dangerous builds" at the end of the run)
-  if (comm->me == 0 && (neighbor->every > 1 || neighbor->delay > 0 || !neighbor->dist_check))
-    error->warning(FLERR, fmt::format("Pair sph/tvf: neigh_modify every {} delay {} check {} can let atoms move "
-                                      "past the skin between list builds, and pairs within the cutoff go "
+  // (check no with every 1 delay 0 rebuilds at every step: safe)
+  if (comm->me == 0 && (neighbor->every > 1 || neighbor->delay > 0 || neighbor->build_once))
+    error->warning(FLERR, fmt::format("Pair sph/tvf: neigh_modify every {} delay {} check {}{} can let atoms "
+                                      "move past the skin between list builds, and pairs within the cutoff go "
                                       "missing; use neigh_modify every 1 delay 0 check yes",
-                                      neighbor->every, neighbor->delay, neighbor->dist_check ? "yes" : "no"));
+                                      neighbor->every, neighbor->delay, neighbor->dist_check ? "yes" : "no",
+                                      neighbor->build_once ? " once yes" : ""));
 
   kernel.set(kernel_type, domain->dimension, cut_global);
   // the bodies whose contact pairs this style evaluates (their fixes fill
@@ -315,7 +317,11 @@ void PairSPHTVF::init_style()
   // the cluster list has no neigh_modify exclusions or include group, and
   // the kicked density's force loop is the scalar one on the list
   // (Neighbor::exclude is set later, in neighbor->init(): read the lists)
-  const int listonly = neighbor->nex_type || neighbor->nex_group || neighbor->nex_mol || neighbor->includegroup;
+  // under pair_style hybrid, LAMMPS sums the fdotr virial of all sub-styles
+  // from the forces, which the cluster layout cannot give (see
+  // cluster_force_loop): the list there
+  const int listonly = neighbor->nex_type || neighbor->nex_group || neighbor->nex_mol ||
+      neighbor->includegroup || force->pair != this;
   if (layout < 0)
     layout = domain->dimension == 2 && simd_variant != SPHSimd::SCALAR && !simd_ordered && one_viscosity() &&
         fix_tvf->staged && !listonly;
@@ -323,6 +329,9 @@ void PairSPHTVF::init_style()
     error->all(FLERR, "Pair sph/tvf: {} clusters needs one viscosity for every type pair; use list", lfrom);
   else if (layout == 1 && !fix_tvf->staged)
     error->all(FLERR, "Pair sph/tvf: {} clusters: fix sph/tvf density kicked loops over the list; use list", lfrom);
+  else if (layout == 1 && force->pair != this)
+    error->all(FLERR, "Pair sph/tvf: {} clusters is not for a sub-style of pair_style hybrid (its virial "
+               "is summed from the forces); use list", lfrom);
   else if (layout == 1 && listonly)
     error->all(FLERR, "Pair sph/tvf: {} clusters does not apply neigh_modify exclude or include; use list",
                lfrom);
@@ -895,8 +904,29 @@ void PairSPHTVF::update_clusters()
     if (cl_fluid[i]) vsum += atom->mass[type[i]] / eos.rho0, nf++;
   const double spacing = nf ? sqrt(vsum / nf)
                             : sqrt(domain->xprd * domain->yprd / (double) MAX(atom->natoms, (bigint) 1));
-  clusters.assign(atom->x[0], cl_fluid.data(), nlocal, nall, w, spacing);
-  clusters.pairs(atom->x[0], cut_global + neighbor->skin);
+  // the margin: LAMMPS' skin holds from the positions of its last build.
+  // The first call after a build is at them (the build's step, before any
+  // pass); a later one (the roles changed: 'run N pre no' after an unfix,
+  // no build) adds twice the largest move since, as two atoms may have
+  // approached by that much more
+  const double *x = atom->x[0];
+  double moved = 0.0;
+  if (cl_ncalls != neighbor->ncalls) {
+    cl_xbuild.resize(2 * (size_t) nall);
+    for (int i = 0; i < nall; i++)
+      cl_xbuild[2 * (size_t) i] = x[3 * (bigint) i], cl_xbuild[2 * (size_t) i + 1] = x[3 * (bigint) i + 1];
+  } else if (cl_xbuild.size() == 2 * (size_t) nall) {
+    double m2 = 0.0;
+    for (int i = 0; i < nall; i++) {
+      const double dx = x[3 * (bigint) i] - cl_xbuild[2 * (size_t) i];
+      const double dy = x[3 * (bigint) i + 1] - cl_xbuild[2 * (size_t) i + 1];
+      m2 = MAX(m2, dx * dx + dy * dy);
+    }
+    moved = sqrt(m2);
+  } else
+    moved = neighbor->skin;    // atoms came or went without a build: a skin more
+  clusters.assign(x, cl_fluid.data(), nlocal, nall, w, spacing);
+  clusters.pairs(x, cut_global + neighbor->skin + 2.0 * moved);
   const size_t slots = (size_t) clusters.nc * w;
   clusters.rec.resize(slots * SPHCluster::FRec::NF + SPHSimd::PAD);
   clusters.acc.resize(slots * SPHCluster::NACC + SPHSimd::PAD);

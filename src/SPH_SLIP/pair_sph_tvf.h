@@ -180,6 +180,7 @@ class PairSPHTVF : public Pair {
   bigint cl_ncalls, cl_builds, cl_g_step, cl_g_build;
   int cl_nall, cl_g_valid, cl_stale;
   std::vector<int> cl_fluid;
+  std::vector<double> cl_xbuild;    // x, y of every atom at LAMMPS' last build (update_clusters)
   int use_clusters();
   int one_viscosity() const;
   void update_clusters();

@@ -39,8 +39,8 @@ namespace SPHSimdAVX512 {
 #endif
 
 #if SPH_SIMD_X86
-constexpr int SPHSimd::VecAVX2::dperm[16][8];
-constexpr int SPHSimd::VecAVX2::eperm[16][8];
+alignas(32) constexpr int SPHSimd::VecAVX2::dperm[16][8];
+alignas(32) constexpr int SPHSimd::VecAVX2::eperm[16][8];
 #endif
 
 // the run-time choice of the target for each entry point

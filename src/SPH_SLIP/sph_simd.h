@@ -73,8 +73,12 @@ namespace SPHSimd {
   {
 #if SPH_SIMD_X86
     __builtin_cpu_init();
-    if (v == AVX2) return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    if (v == AVX512) return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+    // (popcnt: the cluster passes' packed dW/dr / r)
+    if (v == AVX2)
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("popcnt");
+    if (v == AVX512)
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+          __builtin_cpu_supports("popcnt");
 #endif
     return v == SCALAR;
   }

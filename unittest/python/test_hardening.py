@@ -405,14 +405,15 @@ def test_the_density_check_reports_the_fields_rms_and_count(tmp_path, np_):
 
 @pytest.mark.parametrize("neigh, warns", [("", True), ("neigh_modify every 1 delay 10 check yes", True),
                                           ("neigh_modify every 2 delay 0 check yes", True),
-                                          ("neigh_modify every 1 delay 0 check no", True),
+                                          ("neigh_modify every 1 delay 0 check yes once yes", True),
+                                          ("neigh_modify every 1 delay 0 check no", False),
                                           ("neigh_modify every 1 delay 0 check yes", False)])
 def test_neighbor_settings_that_can_miss_pairs_are_named(tmp_path, neigh, warns):
     """Every pass takes its pairs from lists built with the skin as margin,
-    which holds only with a displacement check at every step. LAMMPS 2021's
-    default (delay 10) does not: pair sph/tvf names the setting at init (one
-    warning per run),
-    and says what to use; every 1 delay 0 check yes gives no warning."""
+    which holds only when LAMMPS may rebuild at every step. LAMMPS 2021's
+    default (delay 10) does not, nor every 2 or once yes: pair sph/tvf names
+    the setting at init (one warning per run) and says what to use; every 1
+    delay 0 with check yes (or check no: a build at every step) gives none."""
     deck = tmp_path / "in.neigh"
     deck.write_text("\n".join(SETUP + [WALL, neigh, "run 0"]) + "\n")
     out = run_lmp(deck, tmp_path, {})

@@ -338,16 +338,23 @@ def test_cluster_layout_errors(tmp_path, params, setting, expect):
      "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters: fix sph/tvf density kicked loops over the list; use list"),
     (("neigh_modify    every 1", "neigh_modify    exclude type 1 2 every 1"),
      "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters does not apply neigh_modify exclude or include; use list"),
+    # a sub-style of hybrid: LAMMPS sums the virial of all sub-styles from the
+    # forces (fdotr), which the cluster layout cannot give
+    (("pair_style      sph/tvf $(v_rcfac*v_dx)", "pair_style      hybrid/overlay zero 0.1 sph/tvf $(v_rcfac*v_dx)"),
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters is not for a sub-style of pair_style hybrid"),
 ])
 @pytest.mark.skipif(not runs_here("avx2"), reason="no vector kernel on this CPU")
 def test_cluster_layout_errors_of_the_fix_and_the_list(tmp_path, edit, expect):
-    """The kicked density (its force loop is the scalar one) and neighbour
-    exclusions (the cluster list has none) stop with clusters asked for;
-    with auto they take the list, which the log says."""
+    """The kicked density (its force loop is the scalar one), neighbour
+    exclusions (the cluster list has none) and pair_style hybrid stop with
+    clusters asked for; with auto they take the list, which the log says."""
     deck = tmp_path / "in.box"
     text = BOX.read_text()
     assert edit[0] in text
-    deck.write_text(text.replace(edit[0], edit[1]))
+    text = text.replace(edit[0], edit[1])
+    if "hybrid" in edit[1]:
+        text = text.replace("pair_coeff      * * 0.02", "pair_coeff      * * zero\npair_coeff      * * sph/tvf 0.02")
+    deck.write_text(text)
     with _env(SPH_SLIP_SIMD_LAYOUT="clusters"):
         with pytest.raises(RuntimeError) as err:
             run_lmp(deck, tmp_path / "clusters", {"simd": BEST, "nsteps": 10, "slab": 1})
@@ -484,8 +491,8 @@ def _virial_runs(root, deck, variant, newton):
             ref = rows
         elif sum_ == "ordered":
             assert np.array_equal(rows, ref)
-        else:
-            assert np.abs(rows - ref).max() <= RTOL * np.abs(ref).max()
+        else:    # relative to the largest virial component (not the step column)
+            assert np.abs(rows[:, 1:] - ref[:, 1:]).max() <= RTOL * np.abs(ref[:, 1:]).max()
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -506,8 +513,6 @@ def test_cluster_virial_with_the_contact_pass(tmp_path, variant):
                  "theta0": 30, "body_opts": "force 0 -40", "csound": 10, "tend": 0.6, "traj": "traj.dat"}
     ref = None
     for kernel, sum_ in (("scalar", "lanes"), (variant, "clusters")):
-        if kernel == variant == "scalar":
-            continue
         wd = tmp_path / f"{kernel}-{sum_}"
         run_variant(kernel, deck, wd, variables, sum=sum_)
         rows = _thermo_rows((wd / "log.lammps").read_text())
