@@ -963,85 +963,81 @@ void PairSPHTVF::cluster_sums(SPHSimd::Args &args, int density)
 
 // the records of the clusters (structure of arrays, sph_cluster.h) straight
 // from the atom arrays, with what gather_continuity() and gather() compute
-// per atom; padding slots: far away, at rest, a boundary atom
+// per atom; padding slots: far away, at rest, a boundary atom. fill(r, l, i)
+// writes slot l of the records r of one cluster (NF x w), atom i or -1.
+// The per-atom arrays of 3 doubles are read by their contiguous storage: no
+// pointer row per atom to load (LAMMPS' memory->create/grow layout)
+template <int NF, class Fill> static void pack_records(SPHCluster::Clusters &cl, Fill fill)
+{
+  const int w = cl.w;
+  double *rec = cl.rec.data();
+  const int *atom_of = cl.atom.data();
+  for (int c = 0; c < cl.nc; c++)
+    for (int l = 0; l < w; l++) fill(rec + (size_t) c * NF * w, l, atom_of[(size_t) c * w + l]);
+}
+
 void PairSPHTVF::pack_sum_records()
 {
   using R = SPHCluster::CRec;
-  constexpr int NF = R::NF;
   const int w = clusters.w;
-  // the per-atom arrays of 3 doubles by their contiguous storage: no
-  // pointer row per atom to load (LAMMPS' memory->create/grow layout)
   const double *x = atom->x[0], *v = atom->v[0];
   const double *rho = atom->rho, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask, fbit = fix_tvf->groupbit;
-  double *rec = clusters.rec.data();
-  const int *atom_of = clusters.atom.data();
-  for (int c = 0; c < clusters.nc; c++) {
-    const int *at = atom_of + (size_t) c * w;
-    double *r = rec + (size_t) c * NF * w;
-    for (int l = 0; l < w; l++) {
-      const int i = at[l];
-      if (i < 0) {
-        r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
-        r[R::VX * w + l] = r[R::VY * w + l] = 0.0;
-        r[R::RHO * w + l] = eos.rho0;
-        r[R::VOL * w + l] = -1.0;
-        continue;
-      }
-      r[R::X * w + l] = x[3 * (bigint) i];
-      r[R::Y * w + l] = x[3 * (bigint) i + 1];
-      r[R::VX * w + l] = v[3 * (bigint) i];
-      r[R::VY * w + l] = v[3 * (bigint) i + 1];
-      r[R::RHO * w + l] = rho[i];
-      const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group)
-      r[R::VOL * w + l] = (mask[i] & fbit) ? vol : -vol;
+  const double rho0 = eos.rho0;
+  pack_records<R::NF>(clusters, [&](double *r, int l, int i) {
+    if (i < 0) {
+      r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
+      r[R::VX * w + l] = r[R::VY * w + l] = 0.0;
+      r[R::RHO * w + l] = rho0;
+      r[R::VOL * w + l] = -1.0;
+      return;
     }
-  }
+    r[R::X * w + l] = x[3 * (bigint) i];
+    r[R::Y * w + l] = x[3 * (bigint) i + 1];
+    r[R::VX * w + l] = v[3 * (bigint) i];
+    r[R::VY * w + l] = v[3 * (bigint) i + 1];
+    r[R::RHO * w + l] = rho[i];
+    const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group)
+    r[R::VOL * w + l] = (mask[i] & fbit) ? vol : -vol;
+  });
 }
 
 void PairSPHTVF::pack_force_records()
 {
   using R = SPHCluster::FRec;
-  constexpr int NF = R::NF;
   const int w = clusters.w;
   const double *x = atom->x[0], *v = atom->v[0], *vaux = fix_tvf->vaux[0];
   const double *rho = atom->rho, *mass = atom->mass;
   const int *type = atom->type, *mask = atom->mask, fbit = fix_tvf->groupbit;
   const int transport = fix_tvf->transport;
-  double *rec = clusters.rec.data();
-  const int *atom_of = clusters.atom.data();
-  for (int c = 0; c < clusters.nc; c++) {
-    const int *at = atom_of + (size_t) c * w;
-    double *r = rec + (size_t) c * NF * w;
-    for (int l = 0; l < w; l++) {
-      const int i = at[l];
-      if (i < 0) {
-        r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
-        for (int f = R::VVX; f <= R::DTY; f++) r[f * w + l] = 0.0;
-        r[R::RHO * w + l] = eos.rho0;
-        r[R::P * w + l] = 0.0;
-        r[R::VOL * w + l] = -1.0;
-        continue;
-      }
-      const int fluid = (mask[i] & fbit) ? 1 : 0;
-      const double *xi = x + 3 * (bigint) i, *vi = v + 3 * (bigint) i, *ui = vaux + 3 * (bigint) i;
-      r[R::X * w + l] = xi[0];
-      r[R::Y * w + l] = xi[1];
-      r[R::RHO * w + l] = rho[i];
-      r[R::P * w + l] = eos.pressure(rho[i]);
-      const double vol = mass[type[i]] / fabs(rho[i]);
-      r[R::VOL * w + l] = fluid ? vol : -vol;
-      for (int k = 0; k < 2; k++)
-        if (fluid) {
-          r[(R::VVX + k) * w + l] = vi[k];
-          r[(R::RVX + k) * w + l] = 0.5 * rho[i] * vi[k];    // 1/2 of the A-term average
-          r[(R::DTX + k) * w + l] = transport ? ui[k] - vi[k] : 0.0;
-        } else {
-          r[(R::VVX + k) * w + l] = ui[k];
-          r[(R::RVX + k) * w + l] = r[(R::DTX + k) * w + l] = 0.0;
-        }
+  const SPHSlip::EOS e = eos;
+  pack_records<R::NF>(clusters, [&](double *r, int l, int i) {
+    if (i < 0) {
+      r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
+      for (int f = R::VVX; f <= R::DTY; f++) r[f * w + l] = 0.0;
+      r[R::RHO * w + l] = e.rho0;
+      r[R::P * w + l] = 0.0;
+      r[R::VOL * w + l] = -1.0;
+      return;
     }
-  }
+    const int fluid = (mask[i] & fbit) ? 1 : 0;
+    const double *xi = x + 3 * (bigint) i, *vi = v + 3 * (bigint) i, *ui = vaux + 3 * (bigint) i;
+    r[R::X * w + l] = xi[0];
+    r[R::Y * w + l] = xi[1];
+    r[R::RHO * w + l] = rho[i];
+    r[R::P * w + l] = e.pressure(rho[i]);
+    const double vol = mass[type[i]] / fabs(rho[i]);
+    r[R::VOL * w + l] = fluid ? vol : -vol;
+    for (int k = 0; k < 2; k++)
+      if (fluid) {
+        r[(R::VVX + k) * w + l] = vi[k];
+        r[(R::RVX + k) * w + l] = 0.5 * rho[i] * vi[k];    // 1/2 of the A-term average
+        r[(R::DTX + k) * w + l] = transport ? ui[k] - vi[k] : 0.0;
+      } else {
+        r[(R::VVX + k) * w + l] = ui[k];
+        r[(R::RVX + k) * w + l] = r[(R::DTX + k) * w + l] = 0.0;
+      }
+  });
 }
 
 // add the accumulators to f and drho, and set the background force and the
