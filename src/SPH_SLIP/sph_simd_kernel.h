@@ -629,9 +629,12 @@ template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(
   for (int ci = 0; ci < nco; ci++) {
     const double *I = crec + (long) ci * NF * W;
     const int ni = cnreal[ci];
-    // per lane: force, the sum of s x_ij (background force -pb s x_ij), torque
-    D Fx[W], Fy[W], Sx[W], Sy[W], Ti[W];
-    for (int l = 0; l < W; l++) Fx[l] = Fy[l] = Sx[l] = Sy[l] = Ti[l] = z;
+    // per lane: force, the sum of s x_ij (background force -pb s x_ij); the
+    // lever torque of a boundary atom i (rare rows) goes to its slot at once,
+    // which keeps W vectors fewer in the registers
+    D Fx[W], Fy[W], Sx[W], Sy[W];
+    for (int l = 0; l < W; l++) Fx[l] = Fy[l] = Sx[l] = Sy[l] = z;
+    double *ai = cacc + (long) ci * NA * W;
     const int pend = cfirst[ci + 1];
     for (int p = cfirst[ci]; p < pend; p++) {
       const int cj = clist[p];
@@ -701,7 +704,11 @@ template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(
         // one of the pair is one
         if (!fluid_i || bound_j) {
           const D tq = -0.5 * (dx * fy - dy * fx);
-          if (!fluid_i) Ti[li] += tq;
+          if (!fluid_i) {
+            double t = 0.0;
+            for (int l = 0; l < W; l++) t += tq[l];
+            ai[2 * W + li] += t;
+          }
           Tj += fluid_j ? z : tq;
         }
       }
@@ -720,19 +727,16 @@ template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(
         Vxy += wv * Pxy;
       }
     }
-    double *ai = cacc + (long) ci * NA * W;
     for (int li = 0; li < ni; li++) {
-      double fx = 0.0, fy = 0.0, t = 0.0, sx = 0.0, sy = 0.0;
+      double fx = 0.0, fy = 0.0, sx = 0.0, sy = 0.0;
       for (int l = 0; l < W; l++) {
         fx += Fx[li][l];
         fy += Fy[li][l];
-        t += Ti[li][l];
         sx += Sx[li][l];
         sy += Sy[li][l];
       }
       ai[li] += fx;
       ai[W + li] += fy;
-      ai[2 * W + li] += t;
       ai[3 * W + li] -= pbg * sx;
       ai[4 * W + li] -= pbg * sy;
     }
