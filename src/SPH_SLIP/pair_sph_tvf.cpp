@@ -660,7 +660,7 @@ void PairSPHTVF::compute(int eflag, int vflag)
       virial[1] += vir[1];
       virial[3] += vir[2];
     }
-    cl_g_valid = 0;
+    cl_g_valid = 0;    // (also before the early return below)
     const double *ca = clusters.acc.data();
     const int *atom_of = clusters.atom.data(), *nreal = clusters.nreal.data();
     if (!cbodies) {
@@ -701,12 +701,11 @@ void PairSPHTVF::compute(int eflag, int vflag)
   } else {
     if (dim == 2) gather<2>(nall);
     else gather<3>(nall);
-  }
-  if (on_clusters) {
-  } else if (simd_force) {
-    args.acc = acc;
-    args.use_gcache = gcache_use;
-    SPHSimd::force(simd_variant, args);
+    if (simd_force) {
+      args.acc = acc;
+      args.use_gcache = gcache_use;
+      SPHSimd::force(simd_variant, args);
+    }
   }
   cl_g_valid = 0;
 
