@@ -13,7 +13,7 @@ bench/results/<case>.csv.  Needs build/env.sh (cmake/build.sh).
 --simd runs the SPH_SLIP deck once per pair kernel variant (SPH_SLIP_SIMD;
 variants this CPU lacks are left out), interleaved with the others, and
 prints each variant's ratio to LAMMPS and to the scalar kernel. --layout
-does the same for the layouts of the 2D vector passes (SPH_SLIP_SIMD_LAYOUT:
+does the same for the layouts of the vector passes (SPH_SLIP_SIMD_LAYOUT:
 LAMMPS' half list or clusters; pair_style sph/tvf simd/layout)."""
 import argparse
 import csv
@@ -34,6 +34,8 @@ CASES = {
     # case: (scene include, {code: deck})
     "fluid": ("scene_periodic.lmp", {"sph_slip": "in.fluid_sph_slip", "lammps": "in.fluid_lammps"}),
     "channel": ("scene_channel.lmp", {"sph_slip": "in.channel_sph_slip", "lammps": "in.channel_lammps"}),
+    # a 3D periodic box (16,000 particles): the layouts in 3D
+    "fluid3d": ("scene_periodic3d.lmp", {"sph_slip": "in.fluid3d_sph_slip", "lammps": "in.fluid3d_lammps"}),
     # the flagship scene at the paper's resolution (beta 1.4, b/dx 20): the
     # channel above plus the ellipse; LAMMPS' SPH package has no rigid body
     "ellipse": ("../examples/common/ellipse_channel.lmp", {"sph_slip": "in.ellipse_sph_slip"}),
@@ -130,7 +132,7 @@ def main():
     ap.add_argument("--sum", nargs="+", choices=["lanes", "ordered"], default=["lanes"],
                     help="with --simd: the simd/sum modes of the vector variants (SPH_SLIP_SIMD_SUM)")
     ap.add_argument("--layout", nargs="+", choices=["auto", "list", "clusters"],
-                    help="run SPH_SLIP with each of these layouts of the 2D vector passes "
+                    help="run SPH_SLIP with each of these layouts of the vector passes "
                          "(SPH_SLIP_SIMD_LAYOUT); with --simd, each variant with each")
     ap.add_argument("--by", choices=["wall", "cpu"], default="wall",
                     help="keep the fastest run and form the ratios by wall time or by the loop's CPU time "

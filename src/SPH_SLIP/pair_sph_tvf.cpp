@@ -301,8 +301,8 @@ void PairSPHTVF::init_style()
       error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD_SUM={} must be lanes or ordered", env);
   }
   // simd/layout: the keyword, else SPH_SLIP_SIMD_LAYOUT, else auto:
-  // clusters where they run (2D, a vector kernel, lane sums, one viscosity
-  // for every type pair), else the list
+  // clusters where they run (a vector kernel, lane sums, one viscosity for
+  // every type pair), else the list
   int layout = layout_request;
   const char *lfrom = "simd/layout";
   if (layout < 0) {
@@ -323,7 +323,7 @@ void PairSPHTVF::init_style()
   const int listonly = neighbor->nex_type || neighbor->nex_group || neighbor->nex_mol ||
       neighbor->includegroup || force->pair != this;
   if (layout < 0)
-    layout = domain->dimension == 2 && simd_variant != SPHSimd::SCALAR && !simd_ordered && one_viscosity() &&
+    layout = simd_variant != SPHSimd::SCALAR && !simd_ordered && one_viscosity() &&
         fix_tvf->staged && !listonly;
   else if (layout == 1 && !one_viscosity())
     error->all(FLERR, "Pair sph/tvf: {} clusters needs one viscosity for every type pair; use list", lfrom);
@@ -337,8 +337,6 @@ void PairSPHTVF::init_style()
                lfrom);
   layout_clusters = layout == 1;
   if (layout_clusters) {
-    if (domain->dimension != 2)
-      error->all(FLERR, "Pair sph/tvf: {} clusters: the cluster layout is 2D only (use list)", lfrom);
     if (simd_variant == SPHSimd::SCALAR)
       error->all(FLERR, "Pair sph/tvf: {} clusters needs a vector kernel (simd avx2 or avx512), not scalar", lfrom);
     if (simd_ordered)
@@ -643,61 +641,7 @@ void PairSPHTVF::compute(int eflag, int vflag)
   // changed a pair since: then this step takes the list
   const int on_clusters = simd_force && args.eta_all >= 0.0 && use_clusters();
   if (on_clusters) {
-    using L = Layout<2>;
-    pack_force_records();
-    args.use_cgs = cl_g_valid && cl_g_step == update->ntimestep && cl_g_build == cl_builds;
-    const int w = clusters.w;
-    constexpr int NA = SPHCluster::NACC;
-    static_assert(NA == L::ASIZE && L::F == 0 && L::DRHO == 2 && L::FB == 3, "accumulator order");
-    std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nco * NA * w, 0.0);
-    // the virial from the pairs (fdotr cannot give it here: see
-    // cluster_force_loop); the contact pass adds its own
-    double vir[3] = {0.0, 0.0, 0.0};
-    if (vflag_fdotr) args.cvir = vir;
-    SPHSimd::cluster_force(simd_variant, args);
-    if (vflag_fdotr) {
-      virial[0] += vir[0];
-      virial[1] += vir[1];
-      virial[3] += vir[2];
-    }
-    cl_g_valid = 0;    // (also before the early return below)
-    const double *ca = clusters.acc.data();
-    const int *atom_of = clusters.atom.data(), *nreal = clusters.nreal.data();
-    if (!cbodies) {
-      // no contact pass: the sums of each owned atom are complete here (a
-      // ghost's are made on its owner's rank), so they go straight to f,
-      // the background force and the lever torque, as scatter() sets them,
-      // and the ghosts' are zero: no records, no accumulators per atom, no
-      // reverse communication
-      double *f = atom->f[0], *fb = bgforce[0];    // contiguous (see pack_sum_records)
-      const int *mask = atom->mask, fbit = fix_tvf->groupbit;
-      for (int c = 0; c < clusters.nco; c++) {
-        const double *cc = ca + (size_t) c * NA * w;
-        for (int l = 0; l < nreal[c]; l++) {
-          const int i = atom_of[(size_t) c * w + l];
-          f[3 * (bigint) i] += cc[l];
-          f[3 * (bigint) i + 1] += cc[w + l];
-          fb[3 * (bigint) i] = cc[3 * w + l];
-          fb[3 * (bigint) i + 1] = cc[4 * w + l];
-          fb[3 * (bigint) i + 2] = 0.0;
-          lever[i] = (mask[i] & fbit) ? 0.0 : cc[2 * w + l];
-        }
-      }
-      for (int i = nlocal; i < nall; i++) {
-        bgforce[i][0] = bgforce[i][1] = bgforce[i][2] = 0.0;
-        lever[i] = 0.0;
-      }
-      return;
-    }
-    // the contact pass adds to the per-atom accumulators
-    gather<2>(nall);
-    for (int c = 0; c < clusters.nco; c++) {
-      const double *cc = ca + (size_t) c * NA * w;
-      for (int l = 0; l < nreal[c]; l++) {
-        double *ai = acc + (bigint) atom_of[(size_t) c * w + l] * NA;
-        for (int k = 0; k < NA; k++) ai[k] += cc[k * w + l];
-      }
-    }
+    if (dim == 2 ? cluster_forces<2>(args, cbodies) : cluster_forces<3>(args, cbodies)) return;
   } else {
     if (dim == 2) gather<2>(nall);
     else gather<3>(nall);
@@ -719,8 +663,8 @@ void PairSPHTVF::compute(int eflag, int vflag)
   if (cbodies) {                                                          \
     if (dim == 2) newton ? eval_contact<K, 1, 2>(nlocal, cbodies, cwalls, on_clusters)   \
                          : eval_contact<K, 0, 2>(nlocal, cbodies, cwalls, on_clusters);  \
-    else newton ? eval_contact<K, 1, 3>(nlocal, cbodies, cwalls, 0)                      \
-                : eval_contact<K, 0, 3>(nlocal, cbodies, cwalls, 0);                     \
+    else newton ? eval_contact<K, 1, 3>(nlocal, cbodies, cwalls, on_clusters)            \
+                : eval_contact<K, 0, 3>(nlocal, cbodies, cwalls, on_clusters);           \
   }
   switch (kernel.type) {
     case SPHKernel::QUINTIC: SPH_TVF_EVAL(SPHKernel::Quintic); break;
@@ -890,19 +834,21 @@ void PairSPHTVF::update_clusters()
 {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   if (!cl_stale && cl_ncalls == neighbor->ncalls && cl_nall == nall) return;
-  const int w = SPHSimd::width(simd_variant);
+  const int w = SPHSimd::width(simd_variant), dim = domain->dimension;
   const int *mask = atom->mask, *type = atom->type, fbit = fix_tvf->groupbit;
   cl_fluid.resize(nall);
   for (int i = 0; i < nall; i++) cl_fluid[i] = (mask[i] & fbit) ? 1 : 0;
   // the particle spacing sets the rows' height (two spacings): the square
-  // root of the mean volume m / rho0 of the owned fluid atoms (a 2D mass is
-  // per unit depth), else the box's area per atom
+  // (3D: cube) root of the mean volume m / rho0 of the owned fluid atoms (a
+  // 2D mass is per unit depth), else of the box's area (volume) per atom
   double vsum = 0.0;
   int nf = 0;
   for (int i = 0; i < nlocal; i++)
     if (cl_fluid[i]) vsum += atom->mass[type[i]] / eos.rho0, nf++;
-  const double spacing = nf ? sqrt(vsum / nf)
-                            : sqrt(domain->xprd * domain->yprd / (double) MAX(atom->natoms, (bigint) 1));
+  const double vatom = nf ? vsum / nf
+                          : domain->xprd * domain->yprd * (dim == 3 ? domain->zprd : 1.0) /
+          (double) MAX(atom->natoms, (bigint) 1);
+  const double spacing = dim == 3 ? cbrt(vatom) : sqrt(vatom);
   // the margin: LAMMPS' skin holds from the positions of its last build.
   // The first call after a build is at them (the build's step, before any
   // pass); a later one (the roles changed: 'run N pre no' after an unfix,
@@ -911,30 +857,98 @@ void PairSPHTVF::update_clusters()
   const double *x = atom->x[0];
   double moved = 0.0;
   if (cl_ncalls != neighbor->ncalls) {
-    cl_xbuild.resize(2 * (size_t) nall);
-    for (int i = 0; i < nall; i++)
-      cl_xbuild[2 * (size_t) i] = x[3 * (bigint) i], cl_xbuild[2 * (size_t) i + 1] = x[3 * (bigint) i + 1];
-  } else if (cl_xbuild.size() == 2 * (size_t) nall) {
+    cl_xbuild.assign(x, x + 3 * (size_t) nall);
+  } else if (cl_xbuild.size() == 3 * (size_t) nall) {
     double m2 = 0.0;
     for (int i = 0; i < nall; i++) {
-      const double dx = x[3 * (bigint) i] - cl_xbuild[2 * (size_t) i];
-      const double dy = x[3 * (bigint) i + 1] - cl_xbuild[2 * (size_t) i + 1];
-      m2 = MAX(m2, dx * dx + dy * dy);
+      double d2 = 0.0;
+      for (int k = 0; k < dim; k++) {
+        const double d = x[3 * (bigint) i + k] - cl_xbuild[3 * (size_t) i + k];
+        d2 += d * d;
+      }
+      m2 = MAX(m2, d2);
     }
     moved = sqrt(m2);
   } else
     moved = neighbor->skin;    // atoms came or went without a build: a skin more
-  clusters.assign(x, cl_fluid.data(), nlocal, nall, w, spacing);
+  clusters.assign(x, cl_fluid.data(), nlocal, nall, w, spacing, dim);
   clusters.pairs(x, cut_global + neighbor->skin + 2.0 * moved);
   const size_t slots = (size_t) clusters.nc * w;
-  clusters.rec.resize(slots * SPHCluster::FRec::NF + SPHSimd::PAD);
-  clusters.acc.resize(slots * SPHCluster::NACC + SPHSimd::PAD);
+  const int nf_rec = dim == 3 ? SPHCluster::FRec<3>::NF : SPHCluster::FRec<2>::NF;
+  const int nacc = dim == 3 ? SPHCluster::Acc<3>::NA : SPHCluster::Acc<2>::NA;
+  static_assert(SPHCluster::CRec<3>::NF <= SPHCluster::FRec<3>::NF && SPHCluster::CRec<2>::NF <= SPHCluster::FRec<2>::NF,
+                "records share the buffer");
+  clusters.rec.resize(slots * nf_rec + SPHSimd::PAD);
+  clusters.acc.resize(slots * nacc + SPHSimd::PAD);
   clusters.g.resize((size_t) clusters.npairs() * w * w + SPHSimd::PAD);
   clusters.gmask.resize((size_t) clusters.npairs() * w);
   cl_ncalls = neighbor->ncalls;
   cl_nall = nall;
   cl_stale = 0;
   cl_builds++;
+}
+
+// the force loop on clusters (compute(), args set): its virial, and its
+// sums to the atoms. Returns 1 when they are complete (no contact pass:
+// compute() has nothing left to do), else 0 with them in the per-atom
+// accumulators, for the contact pass and scatter()
+template <int DIM> int PairSPHTVF::cluster_forces(SPHSimd::Args &args, int bodies)
+{
+  using L = Layout<DIM>;
+  using A = SPHCluster::Acc<DIM>;
+  constexpr int NA = A::NA;
+  static_assert(NA == L::ASIZE && A::F == L::F && A::T == L::DRHO && A::FB == L::FB, "accumulator order");
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  pack_force_records<DIM>();
+  args.use_cgs = cl_g_valid && cl_g_step == update->ntimestep && cl_g_build == cl_builds;
+  const int w = clusters.w;
+  std::fill(clusters.acc.begin(), clusters.acc.begin() + (size_t) clusters.nco * NA * w, 0.0);
+  // the virial from the pairs (fdotr cannot give it here: see
+  // cluster_force_loop); the contact pass adds its own
+  double vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if (vflag_fdotr) args.cvir = vir;
+  SPHSimd::cluster_force(simd_variant, args);
+  if (vflag_fdotr)
+    for (int k = 0; k < 6; k++) virial[k] += vir[k];
+  cl_g_valid = 0;
+  const double *ca = clusters.acc.data();
+  const int *atom_of = clusters.atom.data(), *nreal = clusters.nreal.data();
+  if (!bodies) {
+    // no contact pass: the sums of each owned atom are complete here (a
+    // ghost's are made on its owner's rank), so they go straight to f,
+    // the background force and the lever torque, as scatter() sets them,
+    // and the ghosts' are zero: no records, no accumulators per atom, no
+    // reverse communication
+    double *f = atom->f[0], *fb = bgforce[0];    // contiguous (see pack_sum_records)
+    const int *mask = atom->mask, fbit = fix_tvf->groupbit;
+    for (int c = 0; c < clusters.nco; c++) {
+      const double *cc = ca + (size_t) c * NA * w;
+      for (int l = 0; l < nreal[c]; l++) {
+        const int i = atom_of[(size_t) c * w + l];
+        for (int k = 0; k < DIM; k++) {
+          f[3 * (bigint) i + k] += cc[(A::F + k) * w + l];
+          fb[3 * (bigint) i + k] = cc[(A::FB + k) * w + l];
+        }
+        if (DIM == 2) fb[3 * (bigint) i + 2] = 0.0;
+        lever[i] = (DIM == 3 || (mask[i] & fbit)) ? 0.0 : cc[A::T * w + l];
+      }
+    }
+    for (int i = nlocal; i < nall; i++) {
+      bgforce[i][0] = bgforce[i][1] = bgforce[i][2] = 0.0;
+      lever[i] = 0.0;
+    }
+    return 1;
+  }
+  // the contact pass adds to the per-atom accumulators
+  gather<DIM>(nall);
+  for (int c = 0; c < clusters.nco; c++) {
+    const double *cc = ca + (size_t) c * NA * w;
+    for (int l = 0; l < nreal[c]; l++) {
+      double *ai = acc + (bigint) atom_of[(size_t) c * w + l] * NA;
+      for (int k = 0; k < NA; k++) ai[k] += cc[k * w + l];
+    }
+  }
+  return 0;
 }
 
 // the passes with one sum per atom on clusters (density 0: continuity, 1:
@@ -944,7 +958,8 @@ void PairSPHTVF::update_clusters()
 void PairSPHTVF::cluster_sums(SPHSimd::Args &args, int density)
 {
   update_clusters();
-  pack_sum_records();
+  if (domain->dimension == 2) pack_sum_records<2>();
+  else pack_sum_records<3>();
   const double mass_all = args.mass_all;
   simd_args(args);
   args.mass_all = mass_all;
@@ -975,9 +990,9 @@ template <int NF, class Fill> static void pack_records(SPHCluster::Clusters &cl,
     for (int l = 0; l < w; l++) fill(rec + (size_t) c * NF * w, l, atom_of[(size_t) c * w + l]);
 }
 
-void PairSPHTVF::pack_sum_records()
+template <int DIM> void PairSPHTVF::pack_sum_records()
 {
-  using R = SPHCluster::CRec;
+  using R = SPHCluster::CRec<DIM>;
   const int w = clusters.w;
   const double *x = atom->x[0], *v = atom->v[0];
   const double *rho = atom->rho, *mass = atom->mass;
@@ -985,25 +1000,27 @@ void PairSPHTVF::pack_sum_records()
   const double rho0 = eos.rho0;
   pack_records<R::NF>(clusters, [&](double *r, int l, int i) {
     if (i < 0) {
-      r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
-      r[R::VX * w + l] = r[R::VY * w + l] = 0.0;
+      for (int k = 0; k < DIM; k++) {
+        r[(R::X + k) * w + l] = SPHCluster::FAR;
+        r[(R::V + k) * w + l] = 0.0;
+      }
       r[R::RHO * w + l] = rho0;
       r[R::VOL * w + l] = -1.0;
       return;
     }
-    r[R::X * w + l] = x[3 * (bigint) i];
-    r[R::Y * w + l] = x[3 * (bigint) i + 1];
-    r[R::VX * w + l] = v[3 * (bigint) i];
-    r[R::VY * w + l] = v[3 * (bigint) i + 1];
+    for (int k = 0; k < DIM; k++) {
+      r[(R::X + k) * w + l] = x[3 * (bigint) i + k];
+      r[(R::V + k) * w + l] = v[3 * (bigint) i + k];
+    }
     r[R::RHO * w + l] = rho[i];
     const double vol = mass[type[i]] / fabs(rho[i]);    // sign = role (group)
     r[R::VOL * w + l] = (mask[i] & fbit) ? vol : -vol;
   });
 }
 
-void PairSPHTVF::pack_force_records()
+template <int DIM> void PairSPHTVF::pack_force_records()
 {
-  using R = SPHCluster::FRec;
+  using R = SPHCluster::FRec<DIM>;
   const int w = clusters.w;
   const double *x = atom->x[0], *v = atom->v[0], *vaux = fix_tvf->vaux[0];
   const double *rho = atom->rho, *mass = atom->mass;
@@ -1012,8 +1029,10 @@ void PairSPHTVF::pack_force_records()
   const SPHSlip::EOS e = eos;
   pack_records<R::NF>(clusters, [&](double *r, int l, int i) {
     if (i < 0) {
-      r[R::X * w + l] = r[R::Y * w + l] = SPHCluster::FAR;
-      for (int f = R::VVX; f <= R::DTY; f++) r[f * w + l] = 0.0;
+      for (int k = 0; k < DIM; k++) {
+        r[(R::X + k) * w + l] = SPHCluster::FAR;
+        r[(R::VV + k) * w + l] = r[(R::RV + k) * w + l] = r[(R::DT + k) * w + l] = 0.0;
+      }
       r[R::RHO * w + l] = e.rho0;
       r[R::P * w + l] = 0.0;
       r[R::VOL * w + l] = -1.0;
@@ -1021,21 +1040,21 @@ void PairSPHTVF::pack_force_records()
     }
     const int fluid = (mask[i] & fbit) ? 1 : 0;
     const double *xi = x + 3 * (bigint) i, *vi = v + 3 * (bigint) i, *ui = vaux + 3 * (bigint) i;
-    r[R::X * w + l] = xi[0];
-    r[R::Y * w + l] = xi[1];
     r[R::RHO * w + l] = rho[i];
     r[R::P * w + l] = e.pressure(rho[i]);
     const double vol = mass[type[i]] / fabs(rho[i]);
     r[R::VOL * w + l] = fluid ? vol : -vol;
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < DIM; k++) {
+      r[(R::X + k) * w + l] = xi[k];
       if (fluid) {
-        r[(R::VVX + k) * w + l] = vi[k];
-        r[(R::RVX + k) * w + l] = 0.5 * rho[i] * vi[k];    // 1/2 of the A-term average
-        r[(R::DTX + k) * w + l] = transport ? ui[k] - vi[k] : 0.0;
+        r[(R::VV + k) * w + l] = vi[k];
+        r[(R::RV + k) * w + l] = 0.5 * rho[i] * vi[k];    // 1/2 of the A-term average
+        r[(R::DT + k) * w + l] = transport ? ui[k] - vi[k] : 0.0;
       } else {
-        r[(R::VVX + k) * w + l] = ui[k];
-        r[(R::RVX + k) * w + l] = r[(R::DTX + k) * w + l] = 0.0;
+        r[(R::VV + k) * w + l] = ui[k];
+        r[(R::RV + k) * w + l] = r[(R::DT + k) * w + l] = 0.0;
       }
+    }
   });
 }
 
@@ -1274,7 +1293,8 @@ void PairSPHTVF::density_summation()
     // the cluster layout: each owned atom's sum complete on this rank, and
     // dW/dr / r left for the force loop of this step
     const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-    gather_continuity<2>(nall, 0);
+    if (domain->dimension == 2) gather_continuity<2>(nall, 0);
+    else gather_continuity<3>(nall, 0);
     double w0, dw;
     switch (kernel.type) {
       case SPHKernel::QUINTIC: SPHKernel::Quintic::eval(0.0, w0, dw); break;
@@ -1395,7 +1415,7 @@ void PairSPHTVF::continuity()
   const int nall = atom->nlocal + atom->nghost;
   const int clustered = simd_variant != SPHSimd::SCALAR && use_clusters();
   if (dim == 2) gather_continuity<2>(nall, !clustered);
-  else gather_continuity<3>(nall, 1);
+  else gather_continuity<3>(nall, !clustered);
   int on_clusters = 0;
   if (clustered) {
     SPHSimd::Args args;

@@ -108,7 +108,7 @@ class PairSPHTVF : public Pair {
   void check_simd(int v, const char *val, const char *via);
   // simd/sum: as asked (-1: not given), and as run (1: ordered, 0: lanes)
   int simd_sum_request, simd_ordered;
-  // simd/layout: the 2D staged passes on LAMMPS' half list (0) or on
+  // simd/layout: the staged passes on LAMMPS' half list (0) or on
   // clusters of W atoms (1, sph_cluster.h); as asked (-1: auto) and as run
   int layout_request, layout_clusters;
 
@@ -180,13 +180,14 @@ class PairSPHTVF : public Pair {
   bigint cl_ncalls, cl_builds, cl_g_step, cl_g_build;
   int cl_nall, cl_g_valid, cl_stale;
   std::vector<int> cl_fluid;
-  std::vector<double> cl_xbuild;    // x, y of every atom at LAMMPS' last build (update_clusters)
+  std::vector<double> cl_xbuild;    // x, y, z of every atom at LAMMPS' last build (update_clusters)
   int use_clusters();
   int one_viscosity() const;
   void update_clusters();
-  void pack_sum_records();
-  void pack_force_records();
+  template <int DIM> void pack_sum_records();
+  template <int DIM> void pack_force_records();
   void cluster_sums(SPHSimd::Args &args, int density);
+  template <int DIM> int cluster_forces(SPHSimd::Args &args, int bodies);
 
   void allocate();
   void grow(int);

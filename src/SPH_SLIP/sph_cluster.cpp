@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   SPH_SLIP package for LAMMPS: the cluster layout of pair sph/tvf's 2D
+   SPH_SLIP package for LAMMPS: the cluster layout of pair sph/tvf's
    vectorised passes (see sph_cluster.h)
 ------------------------------------------------------------------------- */
 
@@ -12,11 +12,11 @@ using namespace LAMMPS_NS;
 using namespace SPHCluster;
 
 // atoms lo..hi-1 by (row, x bin), a counting sort; then each row cut into
-// clusters of w consecutive atoms. Rows (bands in y, sorted along x) follow
-// the x-fastest order in which LAMMPS sorts its atoms, so that the atoms of
-// consecutive clusters lie close in memory
-void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, double binw,
-                        int nbin, int *rb)
+// clusters of w consecutive atoms. Rows (bands in y, and in z in 3D, sorted
+// along x) follow the x-fastest order in which LAMMPS sorts its atoms, so
+// that the atoms of consecutive clusters lie close in memory
+void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, double z0,
+                        double binw, int nbin, int *rb)
 {
   const int n = hi - lo;
   for (int r = 0; r <= nrow; r++) rb[r] = nc;
@@ -24,8 +24,11 @@ void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, d
   const long nkey = (long) nrow * nbin;
   count.assign(nkey + 1, 0);
   key.resize(n);
+  const int nry = nrow / nrz;
   for (int i = lo; i < hi; i++) {
-    const int c = std::min(nrow - 1, std::max(0, (int) ((x[3 * (long) i + 1] - y0) / rowh)));
+    const int cy = std::min(nry - 1, std::max(0, (int) ((x[3 * (long) i + 1] - y0) / rowh)));
+    const int cz = nrz == 1 ? 0 : std::min(nrz - 1, std::max(0, (int) ((x[3 * (long) i + 2] - z0) / rowh)));
+    const int c = cy * nrz + cz;
     const int b = std::min(nbin - 1, std::max(0, (int) ((x[3 * (long) i] - x0) / binw)));
     key[i - lo] = c * nbin + b;
     count[key[i - lo] + 1]++;
@@ -59,9 +62,10 @@ void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, d
 }
 
 void Clusters::assign(const double *x, const int *fluid, int nlocal, int nall, int width,
-                      double spacing)
+                      double spacing, int dimension)
 {
   w = width;
+  dim = dimension;
   nc = nco = 0;
   atom.clear();
   nreal.clear();
@@ -69,13 +73,16 @@ void Clusters::assign(const double *x, const int *fluid, int nlocal, int nall, i
   first.assign(1, 0);
   list.clear();
   nrow = 0;
+  nrz = 1;
   if (nall <= 0) return;
-  double x0 = x[0], x1 = x[0], y0 = x[1], y1 = x[1];
+  double x0 = x[0], x1 = x[0], y0 = x[1], y1 = x[1], z0 = x[2], z1 = x[2];
   for (int i = 1; i < nall; i++) {
     x0 = std::min(x0, x[3 * (long) i]);
     x1 = std::max(x1, x[3 * (long) i]);
     y0 = std::min(y0, x[3 * (long) i + 1]);
     y1 = std::max(y1, x[3 * (long) i + 1]);
+    z0 = std::min(z0, x[3 * (long) i + 2]);
+    z1 = std::max(z1, x[3 * (long) i + 2]);
   }
   // rows two spacings high, x bins of half a spacing (about one atom each
   // in a row: the order within a bin hardly matters). The edges sit half a
@@ -83,52 +90,72 @@ void Clusters::assign(const double *x, const int *fluid, int nlocal, int nall, i
   // either side by round-off and leave rows of one and of three lines
   rowh = 2.0 * spacing;
   const double binw = 0.5 * spacing;
-  const double ry0 = y0 - 0.5 * spacing, bx0 = x0 - 0.25 * spacing;
-  nrow = (int) ((y1 - ry0) / rowh) + 1;
+  const double ry0 = y0 - 0.5 * spacing, rz0 = z0 - 0.5 * spacing, bx0 = x0 - 0.25 * spacing;
+  if (dim == 3) nrz = (int) ((z1 - rz0) / rowh) + 1;
+  nrow = ((int) ((y1 - ry0) / rowh) + 1) * nrz;
   const int nbin = (int) ((x1 - bx0) / binw) + 1;
   rowbeg.assign(2 * ((size_t) nrow + 1), 0);
-  cut_rows(x, 0, nlocal, bx0, ry0, binw, nbin, &rowbeg[0]);
+  cut_rows(x, 0, nlocal, bx0, ry0, rz0, binw, nbin, &rowbeg[0]);
   nco = nc;
-  cut_rows(x, nlocal, nall, bx0, ry0, binw, nbin, &rowbeg[nrow + 1]);
+  cut_rows(x, nlocal, nall, bx0, ry0, rz0, binw, nbin, &rowbeg[nrow + 1]);
   has_fluid.assign(nc, 0);
   slot_fluid.assign((size_t) nc * w, 0);
-  xs.resize(2 * (size_t) nc * w);
+  xs.resize(3 * (size_t) nc * w);
   for (int c = 0; c < nc; c++)
     for (int l = 0; l < nreal[c]; l++) {
       const int i = atom[(size_t) c * w + l];
       if (fluid[i]) has_fluid[c] = slot_fluid[(size_t) c * w + l] = 1;
-      xs[2 * ((size_t) c * w + l)] = x[3 * (long) i];
-      xs[2 * ((size_t) c * w + l) + 1] = x[3 * (long) i + 1];
+      for (int k = 0; k < 3; k++) xs[3 * ((size_t) c * w + l) + k] = k < dim ? x[3 * (long) i + k] : 0.0;
     }
+}
+
+// the smallest distance squared from point p to box b (xlo, xhi, ylo, yhi[, zlo, zhi])
+template <int DIM> static inline double gap2(const double *b, const double *p)
+{
+  double s = 0.0;
+  for (int k = 0; k < DIM; k++) {
+    const double g = std::max(0.0, std::max(b[2 * k] - p[k], p[k] - b[2 * k + 1]));
+    s += g * g;
+  }
+  return s;
 }
 
 void Clusters::pairs(const double *x, double cut)
 {
+  if (dim == 3) pairs_dim<3>(x, cut);
+  else pairs_dim<2>(x, cut);
+}
+
+template <int DIM> void Clusters::pairs_dim(const double *x, double cut)
+{
+  constexpr int NB = 2 * DIM;    // box: lo, hi per dimension
   // bounding boxes now, the largest x extent, and how far any atom has
   // moved since assign()
-  bb.resize(4 * (size_t) nc);
+  bb.resize(NB * (size_t) nc);
   double maxext = 0.0, drift2 = 0.0;
   for (int c = 0; c < nc; c++) {
-    double *b = &bb[4 * (size_t) c];
-    b[0] = b[2] = 1e300;
-    b[1] = b[3] = -1e300;
+    double *b = &bb[NB * (size_t) c];
+    for (int k = 0; k < DIM; k++) b[2 * k] = 1e300, b[2 * k + 1] = -1e300;
     for (int l = 0; l < nreal[c]; l++) {
       const int i = atom[(size_t) c * w + l];
-      const double xi = x[3 * (long) i], yi = x[3 * (long) i + 1];
-      b[0] = std::min(b[0], xi);
-      b[1] = std::max(b[1], xi);
-      b[2] = std::min(b[2], yi);
-      b[3] = std::max(b[3], yi);
-      const double *x0 = &xs[2 * ((size_t) c * w + l)];
-      drift2 = std::max(drift2, (xi - x0[0]) * (xi - x0[0]) + (yi - x0[1]) * (yi - x0[1]));
+      const double *x0 = &xs[3 * ((size_t) c * w + l)];
+      double d2 = 0.0;
+      for (int k = 0; k < DIM; k++) {
+        const double xk = x[3 * (long) i + k];
+        b[2 * k] = std::min(b[2 * k], xk);
+        b[2 * k + 1] = std::max(b[2 * k + 1], xk);
+        d2 += (xk - x0[k]) * (xk - x0[k]);
+      }
+      drift2 = std::max(drift2, d2);
     }
     maxext = std::max(maxext, b[1] - b[0]);
   }
   // a cluster's atoms were in its row's band at assign() and have moved at
   // most D since, so two atoms within the cutoff are in rows at most
-  // K = 1 + (2 D + cut) / rowh apart
+  // K = 1 + (2 D + cut) / rowh apart (in y, and in z)
   const double drift = sqrt(drift2);
   const int K = 1 + (int) ((2.0 * drift + cut) / rowh);
+  const int KZ = DIM == 3 ? K : 0;
   // each row's clusters (owned, then ghost) sorted by the low x of their
   // boxes: those that can reach [xlo - cut, xhi + cut] are then one range,
   // found by bisection (a box is at most maxext wide)
@@ -138,32 +165,38 @@ void Clusters::pairs(const double *x, double cut)
     for (int r = 0; r < nrow; r++) {
       const int *rb = &rowbeg[set * ((size_t) nrow + 1)];
       std::sort(byx.begin() + rb[r], byx.begin() + rb[r + 1],
-                [this](int a, int b) { return bb[4 * (size_t) a] < bb[4 * (size_t) b]; });
+                [this](int a, int b) { return bb[NB * (size_t) a] < bb[NB * (size_t) b]; });
     }
   const double cutsq = cut * cut;
+  const int nry = nrow / nrz;
   first.assign(nco + 1, 0);
   list.clear();
   for (int ci = 0; ci < nco; ci++) {
     first[ci] = (int) list.size();
-    const double *bi = &bb[4 * (size_t) ci];
+    const double *bi = &bb[NB * (size_t) ci];
     const double lo = bi[0] - cut - maxext, hi = bi[1] + cut;
-    const int r = row_of[ci];
+    const int ry = row_of[ci] / nrz, rz = row_of[ci] % nrz;
     for (int set = 0; set < 2; set++) {
       const int *rb = &rowbeg[set * ((size_t) nrow + 1)];
-      for (int rr = std::max(0, r - K); rr <= std::min(nrow - 1, r + K); rr++) {
-        auto from = std::lower_bound(byx.begin() + rb[rr], byx.begin() + rb[rr + 1], lo,
-                                     [this](int c, double v) { return bb[4 * (size_t) c] < v; });
-        for (auto it = from; it != byx.begin() + rb[rr + 1]; ++it) {
-          const int cj = *it;
-          const double *bj = &bb[4 * (size_t) cj];
-          if (bj[0] > hi) break;
-          if (cj < nco && cj < ci) continue;    // owned pairs once
-          if (!has_fluid[ci] && !has_fluid[cj]) continue;
-          const double gx = std::max(0.0, std::max(bj[0] - bi[1], bi[0] - bj[1]));
-          const double gy = std::max(0.0, std::max(bj[2] - bi[3], bi[2] - bj[3]));
-          if (gx * gx + gy * gy < cutsq) list.push_back(cj);
+      for (int yy = std::max(0, ry - K); yy <= std::min(nry - 1, ry + K); yy++)
+        for (int zz = std::max(0, rz - KZ); zz <= std::min(nrz - 1, rz + KZ); zz++) {
+          const int rr = yy * nrz + zz;
+          auto from = std::lower_bound(byx.begin() + rb[rr], byx.begin() + rb[rr + 1], lo,
+                                       [this](int c, double v) { return bb[NB * (size_t) c] < v; });
+          for (auto it = from; it != byx.begin() + rb[rr + 1]; ++it) {
+            const int cj = *it;
+            const double *bj = &bb[NB * (size_t) cj];
+            if (bj[0] > hi) break;
+            if (cj < nco && cj < ci) continue;    // owned pairs once
+            if (!has_fluid[ci] && !has_fluid[cj]) continue;
+            double g2 = 0.0;
+            for (int k = 0; k < DIM; k++) {
+              const double g = std::max(0.0, std::max(bj[2 * k] - bi[2 * k + 1], bi[2 * k] - bj[2 * k + 1]));
+              g2 += g * g;
+            }
+            if (g2 < cutsq) list.push_back(cj);
+          }
         }
-      }
     }
     std::sort(list.begin() + first[ci], list.end());
   }
@@ -172,17 +205,14 @@ void Clusters::pairs(const double *x, double cut)
   for (int ci = 0; ci < nco; ci++)
     for (int p = first[ci]; p < first[ci + 1]; p++) {
       const int cj = list[p];
-      const double *bj = &bb[4 * (size_t) cj];
+      const double *bj = &bb[NB * (size_t) cj];
       // ci == cj: the last atom has no partner after it
       const int n = cj == ci ? nreal[ci] - 1 : nreal[ci];
       unsigned m = 0;
       for (int l = 0; l < n; l++) {
         const int i = atom[(size_t) ci * w + l];
         if (!slot_fluid[(size_t) ci * w + l] && !has_fluid[cj]) continue;
-        const double xi = x[3 * (long) i], yi = x[3 * (long) i + 1];
-        const double gx = std::max(0.0, std::max(bj[0] - xi, xi - bj[1]));
-        const double gy = std::max(0.0, std::max(bj[2] - yi, yi - bj[3]));
-        if (gx * gx + gy * gy < cutsq) m |= 1u << l;
+        if (gap2<DIM>(bj, x + 3 * (long) i) < cutsq) m |= 1u << l;
       }
       rows[p] = (unsigned char) m;
     }

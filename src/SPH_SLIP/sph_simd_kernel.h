@@ -460,7 +460,7 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
 // would reload them after every store.
 template <class P> static SPH_SIMD_CFN void cluster_sum_loop(const SPHSimd::Args &a, P &pass)
 {
-  constexpr int NF = SPHCluster::CRec::NF;
+  constexpr int NF = P::R::NF;
   const int nco = a.nco;
   const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
   const double *__restrict crec = a.crec;
@@ -508,15 +508,33 @@ template <class P> static SPH_SIMD_CFN void cluster_sum_loop(const SPHSimd::Args
   }
 }
 
+// x_i - x_j (atom li of record I against the W atoms of j) and its square;
+// z only in 3D
+template <int DIM, int X>
+SPH_SIMD_CFN __attribute__((always_inline)) inline D separation(const double *I, int li, D jx, D jy, D jz,
+                                                                D &dx, D &dy, D &dz)
+{
+  dx = I[X * W + li] - jx, dy = I[(X + 1) * W + li] - jy;
+  D rsq = dx * dx + dy * dy;
+  if (DIM == 3) {
+    dz = I[(X + 2) * W + li] - jz;
+    rsq += dz * dz;
+  } else
+    dz = D{};
+  return rsq;
+}
+
 // continuity (PairSPHTVF::eval_continuity); DIFF: density diffusion (delta).
 // Without diffusion the densities are factored out of the sums: atom i
 // sums vol_j (v_ij . x_ij) g and takes rho_i once at the end (end_i), the
 // atoms j sum vol_i (v_ij . x_ij) g and take rho_j (0 for a boundary atom)
 // once per cluster pair (end_j)
-template <class K, int DIFF> struct ClusterContinuity {
-  using R = SPHCluster::CRec;
+// The fields of cluster j are named members, not arrays: the compiler keeps
+// them in registers then (as arrays they cost a load per row, 3% of the pass)
+template <class K, int DIFF, int DIM> struct ClusterContinuity {
+  using R = SPHCluster::CRec<DIM>;
   double cutsq, hinv, dnorm, ddiff;
-  D lane, jx, jy, jvx, jvy, jrho, vol_j, rhof_j;
+  D lane, jx, jy, jz, jvx, jvy, jvz, jrho, vol_j, rhof_j;
   M every, fluid_j;
   SPH_SIMD_CFN explicit ClusterContinuity(const SPHSimd::Args &a) :
       cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), ddiff(a.ddiff), lane(lanes())
@@ -525,8 +543,9 @@ template <class K, int DIFF> struct ClusterContinuity {
   }
   SPH_SIMD_CFN __attribute__((always_inline)) void load(const double *J)
   {
-    jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
-    jvx = loadu(J + R::VX * W), jvy = loadu(J + R::VY * W);
+    jx = loadu(J + R::X * W), jy = loadu(J + (R::X + 1) * W);
+    jvx = loadu(J + R::V * W), jvy = loadu(J + (R::V + 1) * W);
+    if (DIM == 3) jz = loadu(J + (R::X + 2) * W), jvz = loadu(J + (R::V + 2) * W);
     jrho = loadu(J + R::RHO * W);
     const D jvol = loadu(J + R::VOL * W);
     fluid_j = jvol > 0.0;
@@ -544,8 +563,8 @@ template <class K, int DIFF> struct ClusterContinuity {
     const D z = D{};
     const double vi = I[R::VOL * W + li], rho_i = I[R::RHO * W + li];
     const double vol_i = fabs(vi);
-    const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
-    const D rsq = dx * dx + dy * dy;
+    D dx, dy, dz;
+    const D rsq = separation<DIM, R::X>(I, li, jx, jy, jz, dx, dy, dz);
     // boundary-boundary: nothing; ci == cj: each pair once (lane > i)
     const M valid = (rsq < cutsq) & (vi > 0.0 ? every : fluid_j) & (lane > (double) (diag ? li : -1));
     // most rows of a cluster pair have no pair within the cutoff (about a
@@ -554,7 +573,9 @@ template <class K, int DIFF> struct ClusterContinuity {
     const D r = V::sqrt(rsq);
     g = dnorm * deriv(K(), r * hinv) / r;
     g = valid ? g : z;
-    const D vce = ((I[R::VX * W + li] - jvx) * dx + (I[R::VY * W + li] - jvy) * dy) * g;
+    D vd = (I[R::V * W + li] - jvx) * dx + (I[(R::V + 1) * W + li] - jvy) * dy;
+    if (DIM == 3) vd += (I[(R::V + 2) * W + li] - jvz) * dz;
+    const D vce = vd * g;
     if (DIFF) {
       const D dd = ddiff * (rho_i - jrho) * g;
       Si += vol_j * (rho_i * vce + dd);
@@ -572,10 +593,10 @@ template <class K, int DIFF> struct ClusterContinuity {
 // of every pair within the cutoff (one mass for every type: a.mass_all), and
 // dW/dr / r of the pairs the force loop evaluates, as the continuity pass
 // leaves them
-template <class K> struct ClusterDensity {
-  using R = SPHCluster::CRec;
+template <class K, int DIM> struct ClusterDensity {
+  using R = SPHCluster::CRec<DIM>;
   double cutsq, hinv, dnorm, m;
-  D lane, jx, jy;
+  D lane, jx, jy, jz;
   M every, fluid_j;
   SPH_SIMD_CFN explicit ClusterDensity(const SPHSimd::Args &a) :
       cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), m(a.mass_all), lane(lanes())
@@ -584,7 +605,8 @@ template <class K> struct ClusterDensity {
   }
   SPH_SIMD_CFN __attribute__((always_inline)) void load(const double *J)
   {
-    jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
+    jx = loadu(J + R::X * W), jy = loadu(J + (R::X + 1) * W);
+    if (DIM == 3) jz = loadu(J + (R::X + 2) * W);
     fluid_j = loadu(J + R::VOL * W) > 0.0;
   }
   SPH_SIMD_CFN __attribute__((always_inline)) D end_j(D Sj) const { return Sj; }
@@ -594,8 +616,8 @@ template <class K> struct ClusterDensity {
   {
     const D z = D{};
     const double vi = I[R::VOL * W + li];
-    const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
-    const D rsq = dx * dx + dy * dy;
+    D dx, dy, dz;
+    const D rsq = separation<DIM, R::X>(I, li, jx, jy, jz, dx, dy, dz);
     const M within = (rsq < cutsq) & (lane > (double) (diag ? li : -1));
     if (!V::any(within)) return false;
     const D r = V::sqrt(rsq), q = r * hinv;
@@ -610,13 +632,17 @@ template <class K> struct ClusterDensity {
 };
 
 // CG: dW/dr / r from the continuity pass of this step (a.cgs), else
-// computed; VIR: the virial of the pairs (a.cvir). LAMMPS' fdotr sum of the
-// forces would be wrong here: an owned-ghost pair gives its owned atom its
-// force on each side, and none to the ghost image
-template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(const SPHSimd::Args &a)
+// computed; VIR: the virial of the pairs (a.cvir: xx, yy, zz, xy, xz, yz,
+// LAMMPS' order). LAMMPS' fdotr sum of the forces would be wrong here: an
+// owned-ghost pair gives its owned atom its force on each side, and none to
+// the ghost image. In 2D a boundary atom's lever torque goes to its
+// accumulator T; 3D has no lever torque (the rigid body is 2D)
+template <class K, int CG, int VIR, int DIM>
+static SPH_SIMD_CFN void cluster_force_loop(const SPHSimd::Args &a)
 {
-  using R = SPHCluster::FRec;
-  constexpr int NF = R::NF, NA = SPHCluster::NACC;
+  using R = SPHCluster::FRec<DIM>;
+  using A = SPHCluster::Acc<DIM>;
+  constexpr int NF = R::NF, NA = A::NA;
   const double cutsq = a.cutsq, hinv = a.hinv, dnorm = a.dnorm, pbg = a.pb, eta = a.eta_all;
   const int nco = a.nco;
   const int *__restrict cnreal = a.cnreal, *__restrict cfirst = a.cfirst, *__restrict clist = a.clist;
@@ -625,30 +651,37 @@ template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(
   double *__restrict cacc = a.cacc;
   const D lane = lanes(), z = D{};
   const M every = lane >= 0.0;
-  D Vxx = z, Vyy = z, Vxy = z;
+  D Vd[DIM], Vxy = z, Vxz = z, Vyz = z;    // virial: diagonal, off-diagonal
+  for (int k = 0; k < DIM; k++) Vd[k] = z;
   for (int ci = 0; ci < nco; ci++) {
     const double *I = crec + (long) ci * NF * W;
     const int ni = cnreal[ci];
     // per lane: force, the sum of s x_ij (background force -pb s x_ij); the
     // lever torque of a boundary atom i (rare rows) goes to its slot at once,
     // which keeps W vectors fewer in the registers
-    D Fx[W], Fy[W], Sx[W], Sy[W];
-    for (int l = 0; l < W; l++) Fx[l] = Fy[l] = Sx[l] = Sy[l] = z;
+    D Fi[DIM][W], Si[DIM][W];
+    for (int k = 0; k < DIM; k++)
+      for (int l = 0; l < W; l++) Fi[k][l] = Si[k][l] = z;
     double *ai = cacc + (long) ci * NA * W;
     const int pend = cfirst[ci + 1];
     for (int p = cfirst[ci]; p < pend; p++) {
       const int cj = clist[p];
       const double *J = crec + (long) cj * NF * W;
-      const D jx = loadu(J + R::X * W), jy = loadu(J + R::Y * W);
-      const D jvvx = loadu(J + R::VVX * W), jvvy = loadu(J + R::VVY * W);
-      const D jrvx = loadu(J + R::RVX * W), jrvy = loadu(J + R::RVY * W);
-      const D jdtx = loadu(J + R::DTX * W), jdty = loadu(J + R::DTY * W);
+      D jx[DIM], jvv[DIM], jrv[DIM], jdt[DIM];
+      for (int k = 0; k < DIM; k++) {
+        jx[k] = loadu(J + (R::X + k) * W);
+        jvv[k] = loadu(J + (R::VV + k) * W);
+        jrv[k] = loadu(J + (R::RV + k) * W);
+        jdt[k] = loadu(J + (R::DT + k) * W);
+      }
       const D jrho = loadu(J + R::RHO * W), jp = loadu(J + R::P * W), jvol = loadu(J + R::VOL * W);
       const M fluid_j = jvol > 0.0;
-      const int bound_j = V::any(~fluid_j);    // a boundary atom (or padding) in cluster j
+      const int bound_j = DIM == 2 && V::any(~fluid_j);    // a boundary atom (or padding) in cluster j
       const D vol_j = vabs(jvol), volsq_j = vol_j * vol_j;
-      D Gx = z, Gy = z, Hx = z, Hy = z, Tj = z;
-      D Pxx = z, Pyy = z, Pxy = z;
+      D G[DIM], H[DIM], Tj = z;
+      for (int k = 0; k < DIM; k++) G[k] = H[k] = z;
+      D Pd[DIM], Pxy = z, Pxz = z, Pyz = z;
+      for (int k = 0; k < DIM; k++) Pd[k] = z;
       const unsigned char *gm = cgm + (long) p * W;
       const int diag = cj == ci;
       // every slot of ci, as in the continuity pass (padding: all masked)
@@ -657,24 +690,30 @@ template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(
         const double vi = I[R::VOL * W + li], rho_i = I[R::RHO * W + li], p_i = I[R::P * W + li];
         const int fluid_i = vi > 0.0;
         const double vol_i = fabs(vi), volsq_i = vol_i * vol_i;
-        const D dx = I[R::X * W + li] - jx, dy = I[R::Y * W + li] - jy;
+        D d[DIM];
         D g;
         if (CG) {
           const int m = gm[li];
           if (!m) continue;    // no pair of this row within the cutoff
+          for (int k = 0; k < DIM; k++) d[k] = I[(R::X + k) * W + li] - jx[k];
           g = V::get(gq, m);
           gq += __builtin_popcount(m);
         } else {
           if (!((crows[p] >> li) & 1u)) continue;
-          const D rsq = dx * dx + dy * dy;
+          D dz;
+          const D rsq = separation<DIM, R::X>(I, li, jx[0], jx[1], DIM == 3 ? jx[DIM - 1] : z, d[0], d[1], dz);
+          if (DIM == 3) d[DIM - 1] = dz;
           const M valid = (rsq < cutsq) & (fluid_i ? every : fluid_j) & (lane > (double) (diag ? li : -1));
           if (!V::any(valid)) continue;
           const D r = V::sqrt(rsq);
           g = dnorm * deriv(K(), r * hinv) / r;
           g = valid ? g : z;
         }
-        const D dti = I[R::DTX * W + li] * dx + I[R::DTY * W + li] * dy;
-        const D dtj = jdtx * dx + jdty * dy;
+        D dti = I[R::DT * W + li] * d[0], dtj = jdt[0] * d[0];
+        for (int k = 1; k < DIM; k++) {
+          dti += I[(R::DT + k) * W + li] * d[k];
+          dtj += jdt[k] * d[k];
+        }
         const D s = (volsq_i + volsq_j) * g;
         const D pij = (jrho * p_i + rho_i * jp) / (rho_i + jrho);
         // the lanes without a pair (g = 0) are zeroed, not just multiplied
@@ -682,114 +721,132 @@ template <class K, int CG, int VIR> static SPH_SIMD_CFN void cluster_force_loop(
         // pij can be inf / inf (a body's extrapolated pressure under an
         // absurd force) and 0 * NaN would reach the sums
         const M live = g != 0.0;
-        D fx = s * (-pij * dx + eta * (I[R::VVX * W + li] - jvvx) + I[R::RVX * W + li] * dti + jrvx * dtj);
-        D fy = s * (-pij * dy + eta * (I[R::VVY * W + li] - jvvy) + I[R::RVY * W + li] * dti + jrvy * dtj);
-        fx = live ? fx : z;
-        fy = live ? fy : z;
-        const D sx = s * dx, sy = s * dy;
-        Fx[li] += fx;
-        Fy[li] += fy;
-        Sx[li] += sx;
-        Sy[li] += sy;
-        Gx += fx;
-        Gy += fy;
-        Hx += sx;
-        Hy += sy;
-        if (VIR) {
-          Pxx += dx * fx;
-          Pyy += dy * fy;
-          Pxy += dx * fy;
+        D f[DIM];
+        for (int k = 0; k < DIM; k++) {
+          const D fk = s * (-pij * d[k] + eta * (I[(R::VV + k) * W + li] - jvv[k]) +
+                            I[(R::RV + k) * W + li] * dti + jrv[k] * dtj);
+          f[k] = live ? fk : z;
+          const D sk = s * d[k];
+          Fi[k][li] += f[k];
+          Si[k][li] += sk;
+          G[k] += f[k];
+          H[k] += sk;
         }
-        // the lever torque of boundary atoms (accumulator slot 2), where
-        // one of the pair is one
-        if (!fluid_i || bound_j) {
-          const D tq = -0.5 * (dx * fy - dy * fx);
+        if (VIR) {
+          for (int k = 0; k < DIM; k++) Pd[k] += d[k] * f[k];
+          Pxy += d[0] * f[1];
+          if (DIM == 3) {
+            Pxz += d[0] * f[DIM - 1];
+            Pyz += d[1] * f[DIM - 1];
+          }
+        }
+        // 2D: the lever torque of boundary atoms (accumulator T), where one
+        // of the pair is one
+        if (DIM == 2 && (!fluid_i || bound_j)) {
+          const D tq = -0.5 * (d[0] * f[1] - d[1] * f[0]);
           if (!fluid_i) {
             double t = 0.0;
             for (int l = 0; l < W; l++) t += tq[l];
-            ai[2 * W + li] += t;
+            ai[A::T * W + li] += t;
           }
           Tj += fluid_j ? z : tq;
         }
       }
       if (cj < nco) {
         double *aj = cacc + (long) cj * NA * W;
-        storeu(aj, loadu(aj) - Gx);
-        storeu(aj + W, loadu(aj + W) - Gy);
-        if (bound_j) storeu(aj + 2 * W, loadu(aj + 2 * W) + Tj);
-        storeu(aj + 3 * W, loadu(aj + 3 * W) + pbg * Hx);
-        storeu(aj + 4 * W, loadu(aj + 4 * W) + pbg * Hy);
+        for (int k = 0; k < DIM; k++) storeu(aj + (A::F + k) * W, loadu(aj + (A::F + k) * W) - G[k]);
+        if (bound_j) storeu(aj + A::T * W, loadu(aj + A::T * W) + Tj);
+        for (int k = 0; k < DIM; k++) storeu(aj + (A::FB + k) * W, loadu(aj + (A::FB + k) * W) + pbg * H[k]);
       }
       if (VIR) {
         const double wv = cj < nco ? 1.0 : 0.5;
-        Vxx += wv * Pxx;
-        Vyy += wv * Pyy;
+        for (int k = 0; k < DIM; k++) Vd[k] += wv * Pd[k];
         Vxy += wv * Pxy;
+        if (DIM == 3) {
+          Vxz += wv * Pxz;
+          Vyz += wv * Pyz;
+        }
       }
     }
-    for (int li = 0; li < ni; li++) {
-      double fx = 0.0, fy = 0.0, sx = 0.0, sy = 0.0;
-      for (int l = 0; l < W; l++) {
-        fx += Fx[li][l];
-        fy += Fy[li][l];
-        sx += Sx[li][l];
-        sy += Sy[li][l];
+    for (int li = 0; li < ni; li++)
+      for (int k = 0; k < DIM; k++) {
+        double fk = 0.0, sk = 0.0;
+        for (int l = 0; l < W; l++) {
+          fk += Fi[k][li][l];
+          sk += Si[k][li][l];
+        }
+        ai[(A::F + k) * W + li] += fk;
+        ai[(A::FB + k) * W + li] -= pbg * sk;
       }
-      ai[li] += fx;
-      ai[W + li] += fy;
-      ai[3 * W + li] -= pbg * sx;
-      ai[4 * W + li] -= pbg * sy;
-    }
   }
   if (VIR) {
-    double v[3] = {0.0, 0.0, 0.0};
-    for (int l = 0; l < W; l++) v[0] += Vxx[l], v[1] += Vyy[l], v[2] += Vxy[l];
-    for (int k = 0; k < 3; k++) a.cvir[k] = v[k];
+    const D *vs[6] = {&Vd[0], &Vd[1], DIM == 3 ? &Vd[DIM - 1] : &z, &Vxy, &Vxz, &Vyz};
+    for (int k = 0; k < 6; k++) {
+      double t = 0.0;
+      for (int l = 0; l < W; l++) t += (*vs[k])[l];
+      a.cvir[k] = t;
+    }
+  }
+}
+
+template <class K, int DIM> static SPH_SIMD_CFN void cluster_continuity_k(const SPHSimd::Args &a)
+{
+  if (a.ddiff != 0.0) {
+    ClusterContinuity<K, 1, DIM> pass(a);
+    cluster_sum_loop(a, pass);
+  } else {
+    ClusterContinuity<K, 0, DIM> pass(a);
+    cluster_sum_loop(a, pass);
   }
 }
 
 SPH_SIMD_CFN void cluster_continuity(const SPHSimd::Args &a)
 {
-#define SPH_SIMD_CC(K)                              \
-  if (a.ddiff != 0.0) {                             \
-    ClusterContinuity<K, 1> pass(a);                \
-    cluster_sum_loop(a, pass);                      \
-  } else {                                          \
-    ClusterContinuity<K, 0> pass(a);                \
-    cluster_sum_loop(a, pass);                      \
-  }
   switch (a.kernel) {
-    case SPHKernel::QUINTIC: SPH_SIMD_CC(SPHKernel::Quintic); break;
-    case SPHKernel::WENDLAND_C2: SPH_SIMD_CC(SPHKernel::WendlandC2); break;
-    default: SPH_SIMD_CC(SPHKernel::WendlandC4);
+    case SPHKernel::QUINTIC:
+      a.dim == 2 ? cluster_continuity_k<SPHKernel::Quintic, 2>(a) : cluster_continuity_k<SPHKernel::Quintic, 3>(a);
+      break;
+    case SPHKernel::WENDLAND_C2:
+      a.dim == 2 ? cluster_continuity_k<SPHKernel::WendlandC2, 2>(a)
+                 : cluster_continuity_k<SPHKernel::WendlandC2, 3>(a);
+      break;
+    default:
+      a.dim == 2 ? cluster_continuity_k<SPHKernel::WendlandC4, 2>(a)
+                 : cluster_continuity_k<SPHKernel::WendlandC4, 3>(a);
   }
-#undef SPH_SIMD_CC
+}
+
+template <class K, int DIM> static SPH_SIMD_CFN void cluster_density_k(const SPHSimd::Args &a)
+{
+  ClusterDensity<K, DIM> pass(a);
+  cluster_sum_loop(a, pass);
 }
 
 SPH_SIMD_CFN void cluster_density(const SPHSimd::Args &a)
 {
   switch (a.kernel) {
-    case SPHKernel::QUINTIC: {
-      ClusterDensity<SPHKernel::Quintic> pass(a);
-      cluster_sum_loop(a, pass);
+    case SPHKernel::QUINTIC:
+      a.dim == 2 ? cluster_density_k<SPHKernel::Quintic, 2>(a) : cluster_density_k<SPHKernel::Quintic, 3>(a);
       break;
-    }
-    case SPHKernel::WENDLAND_C2: {
-      ClusterDensity<SPHKernel::WendlandC2> pass(a);
-      cluster_sum_loop(a, pass);
+    case SPHKernel::WENDLAND_C2:
+      a.dim == 2 ? cluster_density_k<SPHKernel::WendlandC2, 2>(a)
+                 : cluster_density_k<SPHKernel::WendlandC2, 3>(a);
       break;
-    }
-    default: {
-      ClusterDensity<SPHKernel::WendlandC4> pass(a);
-      cluster_sum_loop(a, pass);
-    }
+    default:
+      a.dim == 2 ? cluster_density_k<SPHKernel::WendlandC4, 2>(a)
+                 : cluster_density_k<SPHKernel::WendlandC4, 3>(a);
   }
+}
+
+template <class K, int DIM> static SPH_SIMD_CFN void cluster_force_kd(const SPHSimd::Args &a)
+{
+  if (a.cvir) a.use_cgs ? cluster_force_loop<K, 1, 1, DIM>(a) : cluster_force_loop<K, 0, 1, DIM>(a);
+  else a.use_cgs ? cluster_force_loop<K, 1, 0, DIM>(a) : cluster_force_loop<K, 0, 0, DIM>(a);
 }
 
 template <class K> static SPH_SIMD_CFN void cluster_force_k(const SPHSimd::Args &a)
 {
-  if (a.cvir) a.use_cgs ? cluster_force_loop<K, 1, 1>(a) : cluster_force_loop<K, 0, 1>(a);
-  else a.use_cgs ? cluster_force_loop<K, 1, 0>(a) : cluster_force_loop<K, 0, 0>(a);
+  a.dim == 2 ? cluster_force_kd<K, 2>(a) : cluster_force_kd<K, 3>(a);
 }
 
 SPH_SIMD_CFN void cluster_force(const SPHSimd::Args &a)

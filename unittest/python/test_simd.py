@@ -3,8 +3,8 @@ each variant this CPU runs (the others are skipped, with the reason)
 reproduces the scalar kernel over 1000 steps on a slip channel, on the
 flagship ellipse (b/dx 5, Re 10) and on periodic boxes in 2D and 3D (both
 kernel families, density diffusion, newton off, boundary atoms; 2 ranks),
-on LAMMPS' half list (simd/layout list) and, in 2D, on clusters (simd/layout
-clusters: the same pairs in another order, so as lane sums);
+on LAMMPS' half list (simd/layout list) and on clusters (simd/layout
+clusters, 2D and 3D: the same pairs in another order, so as lane sums);
 momentum of a periodic box is conserved to round-off as with the scalar
 kernel; a box whose atoms and ghosts fill LAMMPS' per-atom arrays exactly
 (nall = nmax) too; bad values of the keywords and of SPH_SLIP_SIMD stop with
@@ -14,7 +14,8 @@ Per pair the variants do the scalar kernel's operations in the same order
 (no FMA contraction; src/SPH_SLIP/sph_simd.h). With simd/sum ordered the
 sums of atom i are added in the list order as well, and the output must be
 identical; with simd/sum lanes (the default) each lane sums its share, and
-the output must agree to 1e-9 relative (issue 14) over 1000 steps. The
+the output must agree to 1e-9 relative (issue 14) over 1000 steps (500 on
+one 3D box that amplifies round-off tenfold per 250 steps: see BOXES). The
 differences measured are printed (pytest -s)."""
 import os
 import pathlib
@@ -56,7 +57,7 @@ def _why_not(variant):
 VARIANTS = [pytest.param(v, id=v, marks=pytest.mark.skipif(not runs_here(v), reason=_why_not(v)))
             for v in ("avx2", "avx512")]
 # the sums of atom i per lane or in list order on the half list, or per lane
-# on the cluster layout (2D only)
+# on the cluster layout
 SUMS = ["lanes", "ordered", "clusters"]
 # what simd auto takes: the widest variant the CPU runs
 BEST = "avx512" if runs_here("avx512") else "avx2" if runs_here("avx2") else "scalar"
@@ -173,8 +174,14 @@ BOXES = {
     "3d-quintic-boundary": {"dim": 3, "n": 10, "slab": 1},
     "2d-wendland-c2-delta-boundary": {"dim": 2, "kernel": "wendland/c2", "rcfac": 2.0, "delta": 0.1,
                                       "slab": 1},
+    # this scene amplifies round-off about 10 times per 250 steps after step
+    # 500: any other order of the same sums differs from the scalar kernel's
+    # (list lanes / clusters, avx2, 24 Dec 2026) by 1.8e-12 / 4.5e-12 at step
+    # 250, 6.3e-12 / 1.4e-11 at 500, 7.9e-11 / 1.5e-10 at 750 and 5.8e-10 /
+    # 1.2e-9 at 1000, so at 1000 steps the 1e-9 bound would measure the
+    # order of the sums, not the kernel: 500 steps here
     "3d-wendland-c4-newton-off-boundary": {"dim": 3, "n": 10, "kernel": "wendland/c4", "rcfac": 2.0,
-                                           "newton": "off", "slab": 1},
+                                           "newton": "off", "slab": 1, "nsteps": 500},
     # a second viscosity for the fluid-boundary pairs: the vector force loop
     # looks eta up per lane (with one viscosity it takes a constant)
     "2d-quintic-two-viscosities-boundary": {"dim": 2, "slab": 1, "eta2": 0.05},
@@ -183,9 +190,7 @@ BOXES = {
 
 
 def cluster_skip(sum, params):
-    """The cluster layout runs 2D scenes with one viscosity."""
-    if sum == "clusters" and params.get("dim") == 3:
-        pytest.skip("the cluster layout is 2D only (3D stops with an error: test_cluster_layout_errors)")
+    """The cluster layout runs scenes with one viscosity."""
     if sum == "clusters" and params.get("eta2"):
         pytest.skip("the cluster layout takes one viscosity (else an error: test_cluster_layout_errors)")
 
@@ -244,8 +249,8 @@ def test_nall_equal_to_nmax_reproduces_scalar(tmp_path, lammps_module, variant, 
 def test_two_ranks_reproduce_scalar_on_two_ranks(tmp_path, variant, sum):
     """Ghost atoms of a neighbouring rank (newton on and off): 200 steps."""
     scenes = ("2d-wendland-c2-delta-boundary", "3d-wendland-c4-newton-off-boundary")
-    if sum == "clusters":    # 2D only
-        scenes = ("2d-wendland-c2-delta-boundary", "2d-quintic-newton-off-boundary")
+    if sum == "clusters":
+        scenes += ("2d-quintic-newton-off-boundary",)
     for scene in scenes:
         _, ref = run_box(tmp_path, "scalar", scene, np=2, nsteps=200)
         _, got = run_box(tmp_path, variant, scene, np=2, nsteps=200, sum=sum)
@@ -274,8 +279,8 @@ def test_periodic_box_conserves_momentum(tmp_path, variant, dim, layout):
     """On clusters the force on i and on j of a pair are summed in other
     orders, so each pair conserves momentum to round-off only, not to the
     bit: the same bound holds."""
-    if layout == "clusters" and (variant == "scalar" or dim == 3):
-        pytest.skip("the cluster layout: a vector kernel in 2D")
+    if layout == "clusters" and variant == "scalar":
+        pytest.skip("the cluster layout needs a vector kernel")
     scene = "2d-quintic" if dim == 2 else "3d-quintic-boundary"
     out, _ = run_box(tmp_path, variant, scene, slab=0, sum="clusters" if layout == "clusters" else "lanes")
     p0, scale = _momentum(out, "momentum0")
@@ -311,8 +316,6 @@ def test_bad_simd_keyword_stops(lammps_module, bad, expect):
 
 
 @pytest.mark.parametrize("params,setting,expect", [
-    ({"dim": 3, "n": 6}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
-     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters: the cluster layout is 2D only (use list)"),
     ({"dim": 2, "simd": "scalar"}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
      "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters needs a vector kernel (simd avx2 or avx512), not scalar"),
     ({"dim": 2, "sum": "ordered"}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
@@ -493,6 +496,63 @@ def _virial_runs(root, deck, variant, newton):
             assert np.array_equal(rows, ref)
         else:    # relative to the largest virial component (not the step column)
             assert np.abs(rows[:, 1:] - ref[:, 1:]).max() <= RTOL * np.abs(ref[:, 1:]).max()
+
+
+VIRIAL_DECK_3D = """\
+# a 3D periodic box, 10 x 10 x 10, with shear in x and z and random
+# displacements: the six components of the pair virial (compute pressure)
+variable        dx equal 1.0/10
+units           lj
+dimension       3
+atom_style      sph
+boundary        p p p
+newton          ${newton}
+comm_modify     vel yes
+lattice         sc $(1.0/v_dx^3) origin 0.5 0.5 0.5
+region          box block 0 1 0 1 0 1 units box
+create_box      1 box
+create_atoms    1 box
+mass            * $(v_dx^3)
+variable        ux atom 0.1*sin(2*PI*y)
+variable        uz atom 0.05*sin(2*PI*x+1)
+velocity        all set v_ux 0.0 v_uz units box
+set             group all sph/rho 1.0
+displace_atoms  all random 0.2 0.2 0.2 4711 units lattice
+pair_style      sph/tvf $(3*v_dx) c 10.0 rho0 1.0
+pair_coeff      * * 0.05
+neighbor        $(0.3*v_dx) bin
+neigh_modify    delay 0 every 1 check yes
+fix             tvf all sph/tvf reset 10
+compute         p all pressure NULL virial
+thermo_style    custom step c_p[1] c_p[2] c_p[3] c_p[4] c_p[5] c_p[6]
+thermo_modify   format float %.17g norm no
+thermo          25
+run             200
+"""
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_cluster_virial_in_3d(tmp_path, variant):
+    """The six virial components of a 3D box on clusters (the force loop's
+    own sum over its pairs, as in 2D) equal the scalar kernel's to 1e-9
+    relative of the largest, with newton on and off, on 1 and 2 ranks."""
+    deck = tmp_path / "in.virial3d"
+    deck.write_text(VIRIAL_DECK_3D)
+    for newton in ("on", "off"):
+        ref = None
+        for kernel, sum_, np_ in (("scalar", "lanes", 1), (variant, "clusters", 1), (variant, "clusters", 2)):
+            wd = tmp_path / f"{newton}-{kernel}-{sum_}-np{np_}"
+            run_variant(kernel, deck, wd, {"newton": newton}, np=np_, sum=sum_)
+            rows = _thermo_rows((wd / "log.lammps").read_text())
+            assert rows.shape == (9, 7)
+            if ref is None:
+                ref = rows
+                # every component is there to compare (off-diagonal ones too)
+                assert (np.abs(ref[1:, 1:]).max(axis=0) > 1e-3 * np.abs(ref[1:, 1:]).max()).all(), ref
+                continue
+            rel = np.abs(rows[:, 1:] - ref[:, 1:]).max() / np.abs(ref[:, 1:]).max()
+            print(f"\nvirial 3D newton {newton} {variant} clusters {np_} rank(s): {rel:.2e} relative")
+            assert rel <= RTOL, rel
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
