@@ -69,6 +69,7 @@ PairSPHTVF::PairSPHTVF(LAMMPS *lmp) :
   cl_nall = -1;
   cl_g_valid = 0;
   cl_stale = 1;
+  cl_sparse = 0;
   simd_cj = simd_cnum = nullptr;
   simd_cg = nullptr;
   simd_cmax = 0;
@@ -533,6 +534,20 @@ void PairSPHTVF::list_rebuilt()
 {
   prune_stale = bf_stale = 1;
   cl_stale = 1;
+  if (!(layout_clusters && staged)) return;
+  // the clusters' sorting grid grows with the box of the atoms, not with
+  // their number: an atom far from the others (a splash, an atom lost from
+  // the fluid) would make it huge. Then this build takes the half list, on
+  // every rank (the layouts communicate differently), until a build fits
+  const int nall = atom->nlocal + atom->nghost;
+  const double cells = SPHCluster::Clusters::cells(atom->x[0], nall, cluster_spacing(), domain->dimension);
+  int sparse = !(cells <= 16.0 * nall + 1048576.0), any = 0;
+  MPI_Allreduce(&sparse, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any && !cl_sparse && comm->me == 0)
+    error->warning(FLERR, "Pair sph/tvf: the atoms span a box of {:.3g} cells of the cluster grid for {} "
+                   "atoms on a rank (an atom far from the others?): the half list until a build fits",
+                   cells, nall);
+  cl_sparse = any;
   if (use_clusters()) update_clusters();
 }
 
@@ -804,7 +819,7 @@ void PairSPHTVF::simd_args(SPHSimd::Args &a)
 // this step's staged passes run on clusters (the kicked density keeps the list)
 int PairSPHTVF::use_clusters()
 {
-  return layout_clusters && staged;
+  return layout_clusters && staged && !cl_sparse;
 }
 
 // one viscosity for every type pair, as init_one() will set them (the
@@ -826,6 +841,23 @@ int PairSPHTVF::one_viscosity() const
   return 1;
 }
 
+// the particle spacing sets the rows' height (two spacings): the square
+// (3D: cube) root of the mean volume m / rho0 of the owned fluid atoms (a
+// 2D mass is per unit depth), else of the box's area (volume) per atom
+double PairSPHTVF::cluster_spacing() const
+{
+  const int nlocal = atom->nlocal, dim = domain->dimension;
+  const int *mask = atom->mask, *type = atom->type, fbit = fix_tvf->groupbit;
+  double vsum = 0.0;
+  int nf = 0;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & fbit) vsum += atom->mass[type[i]] / eos.rho0, nf++;
+  const double vatom = nf ? vsum / nf
+                          : domain->xprd * domain->yprd * (dim == 3 ? domain->zprd : 1.0) /
+          (double) MAX(atom->natoms, (bigint) 1);
+  return dim == 3 ? cbrt(vatom) : sqrt(vatom);
+}
+
 // rebuilt with LAMMPS' list (new atom indices; positions then, with
 // LAMMPS' skin as the margin: LAMMPS rebuilds before any atom has moved half
 // of it). Not with the pruned list: its more frequent rebuilds cost more
@@ -835,20 +867,10 @@ void PairSPHTVF::update_clusters()
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   if (!cl_stale && cl_ncalls == neighbor->ncalls && cl_nall == nall) return;
   const int w = SPHSimd::width(simd_variant), dim = domain->dimension;
-  const int *mask = atom->mask, *type = atom->type, fbit = fix_tvf->groupbit;
+  const int *mask = atom->mask, fbit = fix_tvf->groupbit;
   cl_fluid.resize(nall);
   for (int i = 0; i < nall; i++) cl_fluid[i] = (mask[i] & fbit) ? 1 : 0;
-  // the particle spacing sets the rows' height (two spacings): the square
-  // (3D: cube) root of the mean volume m / rho0 of the owned fluid atoms (a
-  // 2D mass is per unit depth), else of the box's area (volume) per atom
-  double vsum = 0.0;
-  int nf = 0;
-  for (int i = 0; i < nlocal; i++)
-    if (cl_fluid[i]) vsum += atom->mass[type[i]] / eos.rho0, nf++;
-  const double vatom = nf ? vsum / nf
-                          : domain->xprd * domain->yprd * (dim == 3 ? domain->zprd : 1.0) /
-          (double) MAX(atom->natoms, (bigint) 1);
-  const double spacing = dim == 3 ? cbrt(vatom) : sqrt(vatom);
+  const double spacing = cluster_spacing();
   // the margin: LAMMPS' skin holds from the positions of its last build.
   // The first call after a build is at them (the build's step, before any
   // pass); a later one (the roles changed: 'run N pre no' after an unfix,
@@ -1267,11 +1289,16 @@ void PairSPHTVF::eval_contact(int nlocal, int bodies, int walls, int on_clusters
       if (evflag)
         ev_tally_xyz(i, j, nlocal, NEWTON, 0.0, 0.0, F[0], F[1], DIM == 3 ? F[DIM - 1] : 0.0, d[0],
                      d[1], DIM == 3 ? d[DIM - 1] : 0.0);
-      if (DIM == 2 && vtally) {
+      if (vtally) {
         const double wv = (NEWTON || j < nlocal) ? 1.0 : 0.5;
         virial[0] += wv * d[0] * F[0];
         virial[1] += wv * d[1] * F[1];
         virial[3] += wv * d[0] * F[1];
+        if (DIM == 3) {
+          virial[2] += wv * d[DIM - 1] * F[DIM - 1];
+          virial[4] += wv * d[0] * F[DIM - 1];
+          virial[5] += wv * d[1] * F[DIM - 1];
+        }
       }
       c->pairs++;
     }

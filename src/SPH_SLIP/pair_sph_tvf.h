@@ -179,11 +179,13 @@ class PairSPHTVF : public Pair {
   SPHCluster::Clusters clusters;
   bigint cl_ncalls, cl_builds, cl_g_step, cl_g_build;
   int cl_nall, cl_g_valid, cl_stale;
+  int cl_sparse;    // this build's atoms span too large a grid for the clusters (list_rebuilt): the list
   std::vector<int> cl_fluid;
   std::vector<double> cl_xbuild;    // x, y, z of every atom at LAMMPS' last build (update_clusters)
   int use_clusters();
   int one_viscosity() const;
   void update_clusters();
+  double cluster_spacing() const;
   template <int DIM> void pack_sum_records();
   template <int DIM> void pack_force_records();
   void cluster_sums(SPHSimd::Args &args, int density);

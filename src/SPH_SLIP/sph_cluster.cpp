@@ -61,6 +61,41 @@ void Clusters::cut_rows(const double *x, int lo, int hi, double x0, double y0, d
   }
 }
 
+// the grid of assign(): rows two spacings high (and deep, 3D), bins of
+// half a spacing along x. The edges sit half a bin off the lowest atom: on
+// a lattice, atoms on an edge would fall on either side by round-off and
+// leave rows of one and of three lines
+namespace {
+struct Grid {
+  double bx0, ry0, rz0, rowh, binw;
+  double nry, nrz, nbin;    // counts (as doubles: cells() may be asked of any box)
+};
+Grid grid_of(const double *x, int nall, double spacing, int dim)
+{
+  double lo[3] = {x[0], x[1], x[2]}, hi[3] = {x[0], x[1], x[2]};
+  for (int i = 1; i < nall; i++)
+    for (int k = 0; k < 3; k++) {
+      lo[k] = std::min(lo[k], x[3 * (long) i + k]);
+      hi[k] = std::max(hi[k], x[3 * (long) i + k]);
+    }
+  Grid g;
+  g.rowh = 2.0 * spacing;
+  g.binw = 0.5 * spacing;
+  g.ry0 = lo[1] - 0.5 * spacing, g.rz0 = lo[2] - 0.5 * spacing, g.bx0 = lo[0] - 0.25 * spacing;
+  g.nry = floor((hi[1] - g.ry0) / g.rowh) + 1;
+  g.nrz = dim == 3 ? floor((hi[2] - g.rz0) / g.rowh) + 1 : 1;
+  g.nbin = floor((hi[0] - g.bx0) / g.binw) + 1;
+  return g;
+}
+}    // namespace
+
+double Clusters::cells(const double *x, int nall, double spacing, int dim)
+{
+  if (nall <= 0) return 0.0;
+  const Grid g = grid_of(x, nall, spacing, dim);
+  return g.nry * g.nrz * g.nbin;
+}
+
 void Clusters::assign(const double *x, const int *fluid, int nlocal, int nall, int width,
                       double spacing, int dimension)
 {
@@ -75,25 +110,13 @@ void Clusters::assign(const double *x, const int *fluid, int nlocal, int nall, i
   nrow = 0;
   nrz = 1;
   if (nall <= 0) return;
-  double x0 = x[0], x1 = x[0], y0 = x[1], y1 = x[1], z0 = x[2], z1 = x[2];
-  for (int i = 1; i < nall; i++) {
-    x0 = std::min(x0, x[3 * (long) i]);
-    x1 = std::max(x1, x[3 * (long) i]);
-    y0 = std::min(y0, x[3 * (long) i + 1]);
-    y1 = std::max(y1, x[3 * (long) i + 1]);
-    z0 = std::min(z0, x[3 * (long) i + 2]);
-    z1 = std::max(z1, x[3 * (long) i + 2]);
-  }
-  // rows two spacings high, x bins of half a spacing (about one atom each
-  // in a row: the order within a bin hardly matters). The edges sit half a
-  // bin off the lowest atom: on a lattice, atoms on an edge would fall on
-  // either side by round-off and leave rows of one and of three lines
-  rowh = 2.0 * spacing;
-  const double binw = 0.5 * spacing;
-  const double ry0 = y0 - 0.5 * spacing, rz0 = z0 - 0.5 * spacing, bx0 = x0 - 0.25 * spacing;
-  if (dim == 3) nrz = (int) ((z1 - rz0) / rowh) + 1;
-  nrow = ((int) ((y1 - ry0) / rowh) + 1) * nrz;
-  const int nbin = (int) ((x1 - bx0) / binw) + 1;
+  // (the caller keeps the grid near the atoms' number: PairSPHTVF::list_rebuilt)
+  const Grid g = grid_of(x, nall, spacing, dim);
+  rowh = g.rowh;
+  nrz = (int) g.nrz;
+  nrow = (int) g.nry * nrz;
+  const int nbin = (int) g.nbin;
+  const double binw = g.binw, ry0 = g.ry0, rz0 = g.rz0, bx0 = g.bx0;
   rowbeg.assign(2 * ((size_t) nrow + 1), 0);
   cut_rows(x, 0, nlocal, bx0, ry0, rz0, binw, nbin, &rowbeg[0]);
   nco = nc;

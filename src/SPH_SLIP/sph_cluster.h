@@ -74,6 +74,11 @@ namespace SPHCluster {
     // their indices (until LAMMPS rebuilds its lists)
     void assign(const double *x, const int *fluid, int nlocal, int nall, int width, double spacing,
                 int dim);
+    // the cells (rows x bins along x) of the grid assign() sorts the atoms
+    // into: it grows with the box of the atoms, not with their number (an
+    // atom far from the others makes it huge); about nall / 2 to nall in a
+    // box filled with fluid
+    static double cells(const double *x, int nall, double spacing, int dim);
     // the cluster pair list from the boxes of the clusters at positions x:
     // every pair of atoms closer than cut is in a listed cluster pair
     // (cut: the pair cutoff plus the margin the caller's rebuilds keep)

@@ -126,7 +126,7 @@ namespace SPHSimd {
     int *pl_out, *pl_num;
     int *pl_bnear;    // per atom: a listed j has a bit of bbits (before the distance test)
     int **pl_first;
-    // the cluster layout (2D, sph_cluster.h): W atoms per cluster, the
+    // the cluster layout (sph_cluster.h): W atoms per cluster, the
     // first nco owned; the pairs of owned cluster ci clist[cfirst[ci] ..
     // cfirst[ci + 1]); records and accumulators (zeroed by the caller) per
     // cluster, structure of arrays; dW/dr / r of the pairs with g != 0,
@@ -138,7 +138,8 @@ namespace SPHSimd {
     double *cacc, *cgs;
     unsigned char *cgm;    // per row (W per cluster pair): the lanes of cgs' packed g
     const unsigned char *crows;    // per cluster pair: the rows that can have a pair (Clusters::rows)
-    // the force loop's virial (xx, yy, xy of x_ij f_ij), when not null: an
+    // the force loop's virial, 6 doubles (xx, yy, zz, xy, xz, yz of x_ij
+    // f_ij, LAMMPS' order; zz, xz, yz are 0 in 2D), when not null: an
     // owned-ghost pair is evaluated on both sides, each side counts half
     double *cvir;
     int use_cgs;
@@ -153,7 +154,7 @@ namespace SPHSimd {
   void density(int v, const Args &a);
   void prune(int v, const Args &a);
   // the continuity pass, the density summation (one mass for every type)
-  // and the force loop on the cluster layout (2D, lane sums)
+  // and the force loop on the cluster layout (2D and 3D, lane sums)
   void cluster_continuity(int v, const Args &a);
   void cluster_density(int v, const Args &a);
   void cluster_force(int v, const Args &a);

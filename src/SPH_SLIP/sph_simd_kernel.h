@@ -436,7 +436,7 @@ static SPH_SIMD_FN void force_loop(const SPHSimd::Args &a)
 }
 
 /* ----------------------------------------------------------------------
-   the cluster layout (2D; sph_cluster.h). For each owned cluster ci and
+   the cluster layout (2D and 3D; sph_cluster.h). For each owned cluster ci and
    each cluster cj of its list: the W atoms of cj one vector per field, the
    atoms i of ci one at a time (broadcast). The sums of atom i stay per
    lane until ci's list ends; those of cj are one vector per cluster pair,
@@ -537,7 +537,7 @@ template <class K, int DIFF, int DIM> struct ClusterContinuity {
   D lane, jx, jy, jz, jvx, jvy, jvz, jrho, vol_j, rhof_j;
   M every, fluid_j;
   SPH_SIMD_CFN explicit ClusterContinuity(const SPHSimd::Args &a) :
-      cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), ddiff(a.ddiff), lane(lanes())
+      cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), ddiff(a.ddiff), lane(lanes()), jz(D{}), jvz(D{})
   {
     every = lane >= 0.0;
   }
@@ -599,7 +599,7 @@ template <class K, int DIM> struct ClusterDensity {
   D lane, jx, jy, jz;
   M every, fluid_j;
   SPH_SIMD_CFN explicit ClusterDensity(const SPHSimd::Args &a) :
-      cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), m(a.mass_all), lane(lanes())
+      cutsq(a.cutsq), hinv(a.hinv), dnorm(a.dnorm), m(a.mass_all), lane(lanes()), jz(D{})
   {
     every = lane >= 0.0;
   }

@@ -13,7 +13,7 @@ order). The runs must prune more often than LAMMPS builds, or the
 displacement trigger is not tested. Every kernel variant the CPU runs, newton
 on and off, density staged and kicked, body-wall contact, 1 and 2 ranks.
 These runs take LAMMPS' half list (simd/layout list: ordered sums, or the
-environment below); the cluster layout of the 2D vector passes does not
+environment below); the cluster layout of the vector passes does not
 read the pruned list, and its prune auto prunes nothing (the last tests).
 """
 import re

@@ -174,8 +174,8 @@ BOXES = {
     "3d-quintic-boundary": {"dim": 3, "n": 10, "slab": 1},
     "2d-wendland-c2-delta-boundary": {"dim": 2, "kernel": "wendland/c2", "rcfac": 2.0, "delta": 0.1,
                                       "slab": 1},
-    # this scene amplifies round-off about 10 times per 250 steps after step
-    # 500: any other order of the same sums differs from the scalar kernel's
+    # this scene amplifies round-off: 3.5 times from step 250 to 500, then
+    # about 10 times per 250 steps: any other order of the same sums differs from the scalar kernel's
     # (list lanes / clusters, avx2, 24 Dec 2026) by 1.8e-12 / 4.5e-12 at step
     # 250, 6.3e-12 / 1.4e-11 at 500, 7.9e-11 / 1.5e-10 at 750 and 5.8e-10 /
     # 1.2e-9 at 1000, so at 1000 steps the 1e-9 bound would measure the
@@ -187,6 +187,11 @@ BOXES = {
     "2d-quintic-two-viscosities-boundary": {"dim": 2, "slab": 1, "eta2": 0.05},
     "2d-quintic-newton-off-boundary": {"dim": 2, "newton": "off", "slab": 1},
 }
+# for 2 ranks only: split along z (the cluster columns' z bands meet the
+# rank boundary), newton on, density diffusion, Wendland C2
+Z_SPLIT = ("3d-wendland-c2-delta-boundary-z-split",
+           {"dim": 3, "n": 10, "kernel": "wendland/c2", "rcfac": 2.0, "delta": 0.1, "slab": 1,
+            "px": 1, "py": 1, "pz": 2})
 
 
 def cluster_skip(sum, params):
@@ -247,14 +252,16 @@ def test_nall_equal_to_nmax_reproduces_scalar(tmp_path, lammps_module, variant, 
 @pytest.mark.parametrize("sum", SUMS)
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_two_ranks_reproduce_scalar_on_two_ranks(tmp_path, variant, sum):
-    """Ghost atoms of a neighbouring rank (newton on and off): 200 steps."""
-    scenes = ("2d-wendland-c2-delta-boundary", "3d-wendland-c4-newton-off-boundary")
+    """Ghost atoms of a neighbouring rank (newton on and off; a 3D box split
+    along z): 200 steps."""
+    scenes = ("2d-wendland-c2-delta-boundary", "3d-wendland-c4-newton-off-boundary", Z_SPLIT)
     if sum == "clusters":
         scenes += ("2d-quintic-newton-off-boundary",)
     for scene in scenes:
+        name = scene if isinstance(scene, str) else scene[0]
         _, ref = run_box(tmp_path, "scalar", scene, np=2, nsteps=200)
         _, got = run_box(tmp_path, variant, scene, np=2, nsteps=200, sum=sum)
-        assert_same(ref, got, range(2, 8), f"box {scene} {variant}, 2 ranks", sum)
+        assert_same(ref, got, range(2, 8), f"box {name} {variant}, 2 ranks", sum)
 
 
 def _momentum(out, label):
@@ -334,6 +341,60 @@ def test_cluster_layout_errors(tmp_path, params, setting, expect):
         with pytest.raises(RuntimeError) as err:
             run_lmp(BOX, tmp_path, dict({"simd": BEST, "nsteps": 10}, **params))
     assert expect in str(err.value)
+
+
+SPARSE_DECK = """\
+# a 2D box shrink-wrapped in y, 20 x 20 fluid atoms and one more far above
+# them: the cluster grid would span ${far} / (2 dx) rows for 401 atoms
+variable        dx equal 1.0/20
+units           lj
+dimension       2
+atom_style      sph
+boundary        p s p
+comm_modify     vel yes
+lattice         sq $(1.0/v_dx^2) origin 0.5 0.5 0.0
+region          box block 0 1 0 $(v_far+1) $(-0.5*v_dx) $(0.5*v_dx) units box
+create_box      1 box
+region          fl block 0 1 0 1 INF INF units box
+create_atoms    1 region fl
+create_atoms    1 single 0.5 ${far} 0.0 units box
+mass            * $(v_dx^2)
+variable        ux atom 0.1*sin(2*PI*y)*(y<1)
+velocity        all set v_ux 0.0 0.0 units box
+displace_atoms  all random 0.1 0.1 0.0 48281 units lattice
+set             group all sph/rho 1.0
+pair_style      sph/tvf $(3*v_dx) c 10 rho0 1.0
+pair_coeff      * * 0.02
+neighbor        $(0.3*v_dx) bin
+neigh_modify    every 1 delay 0 check yes
+fix             tvf all sph/tvf reset 10
+fix             2d all enforce2d
+run             200
+write_dump      all custom state.dump id type x y vx vy modify sort id format float %.17g
+"""
+
+
+@pytest.mark.skipif(not runs_here("avx2"), reason="no vector kernel on this CPU")
+def test_clusters_take_the_list_when_the_atoms_are_spread_far(tmp_path):
+    """The clusters' sorting grid grows with the box of the atoms, not with
+    their number: with one atom 5000 length units (1e5 spacings) above the
+    others (50 000 rows of 41 bins, 2e6 cells for 401 atoms; the limit is
+    16 cells an atom plus 2^20) the style warns and runs the half list, on
+    the same trajectory as simd/layout list; 10 length units (4e3 cells)
+    keeps the clusters."""
+    deck = tmp_path / "in.sparse"
+    deck.write_text(SPARSE_DECK)
+    dumps = {}
+    for layout, far in (("clusters", 5000.0), ("list", 5000.0), ("clusters", 10.0)):
+        wd = tmp_path / f"{layout}-{far}"
+        with _env(SPH_SLIP_SIMD=BEST, SPH_SLIP_SIMD_SUM="lanes", SPH_SLIP_SIMD_LAYOUT=layout):
+            out = run_lmp(deck, wd, {"far": far})
+        warned = "cells of the cluster grid for" in out
+        assert warned == (layout == "clusters" and far > 100), out[-3000:]
+        assert ("(simd/layout clusters)" in out) == (layout == "clusters")
+        dumps[layout, far] = np.loadtxt(wd / "state.dump", skiprows=9)
+    assert np.array_equal(dumps["clusters", 5000.0], dumps["list", 5000.0])
+    assert np.isfinite(dumps["clusters", 10.0]).all()
 
 
 @pytest.mark.parametrize("edit,expect", [
@@ -535,7 +596,10 @@ run             200
 def test_cluster_virial_in_3d(tmp_path, variant):
     """The six virial components of a 3D box on clusters (the force loop's
     own sum over its pairs, as in 2D) equal the scalar kernel's to 1e-9
-    relative of the largest, with newton on and off, on 1 and 2 ranks."""
+    relative of the largest, on 1 and 2 ranks, with newton on. With newton
+    off LAMMPS asks for the per-pair tally on the thermo steps, which the
+    scalar loop gives: there the test checks the clusters' trajectory in
+    between."""
     deck = tmp_path / "in.virial3d"
     deck.write_text(VIRIAL_DECK_3D)
     for newton in ("on", "off"):
