@@ -902,7 +902,11 @@ void PairSPHTVF::update_clusters()
                 "records share the buffer");
   clusters.rec.resize(slots * nf_rec + SPHSimd::PAD);
   clusters.acc.resize(slots * nacc + SPHSimd::PAD);
-  clusters.g.resize((size_t) clusters.npairs() * w * w + SPHSimd::PAD);
+  // packed dW/dr / r: at most w per row the row mask lets a pass evaluate
+  // (0.57 of the rows on a jittered lattice), not w x w per cluster pair
+  size_t gmax = 0;
+  for (const unsigned char m : clusters.rows) gmax += (size_t) __builtin_popcount(m) * w;
+  clusters.g.resize(gmax + SPHSimd::PAD);
   clusters.gmask.resize((size_t) clusters.npairs() * w);
   cl_ncalls = neighbor->ncalls;
   cl_nall = nall;
