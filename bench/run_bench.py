@@ -51,7 +51,7 @@ CASES = {
 }
 
 # CPU flags each pair kernel variant needs (as __builtin_cpu_supports checks them)
-SIMD_NEEDS = {"scalar": (), "auto": (), "avx2": ("avx2", "fma"), "avx512": ("avx512f", "avx512dq")}
+SIMD_NEEDS = {"scalar": (), "auto": (), "portable": (), "avx2": ("avx2", "fma"), "avx512": ("avx512f", "avx512dq")}
 
 
 def host_line():

@@ -184,7 +184,7 @@ void PairSPHTVF::settings(int narg, char **arg)
     } else if (strcmp(key, "simd") == 0) {
       simd_request = SPHSimd::parse(val);
       if (simd_request < SPHSimd::AUTO)
-        error->all(FLERR, "Pair style sph/tvf: unknown simd variant {} (auto, scalar, avx2, avx512)", val);
+        error->all(FLERR, "Pair style sph/tvf: unknown simd variant {} (auto, scalar, portable, avx2, avx512)", val);
       check_simd(simd_request, val, nullptr);
     } else if (strcmp(key, "simd/sum") == 0) {
       simd_sum_request = SPHSimd::parse_sum(val);
@@ -285,7 +285,7 @@ void PairSPHTVF::init_style()
       simd_variant = SPHSimd::parse(env);
       from = "SPH_SLIP_SIMD";
       if (simd_variant < SPHSimd::AUTO)
-        error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD={}: unknown simd variant (auto, scalar, avx2, avx512)", env);
+        error->all(FLERR, "Pair sph/tvf: SPH_SLIP_SIMD={}: unknown simd variant (auto, scalar, portable, avx2, avx512)", env);
       check_simd(simd_variant, env, "SPH_SLIP_SIMD");
     }
     if (simd_variant == SPHSimd::AUTO) {
@@ -339,7 +339,7 @@ void PairSPHTVF::init_style()
   layout_clusters = layout == 1;
   if (layout_clusters) {
     if (simd_variant == SPHSimd::SCALAR)
-      error->all(FLERR, "Pair sph/tvf: {} clusters needs a vector kernel (simd avx2 or avx512), not scalar", lfrom);
+      error->all(FLERR, "Pair sph/tvf: {} clusters needs a vector kernel (simd portable, avx2 or avx512), not scalar", lfrom);
     if (simd_ordered)
       error->all(FLERR, "Pair sph/tvf: {} clusters sums per lane: not with simd/sum ordered", lfrom);
   }
@@ -757,8 +757,8 @@ void PairSPHTVF::check_simd(int v, const char *val, const char *via)
   if (v == SPHSimd::AUTO) return;
   const std::string tag = via ? fmt::format(" ({})", via) : std::string();
   if (!SPHSimd::compiled(v))
-    error->all(FLERR, "Pair sph/tvf: simd {}{}: this build has no {} kernel (x86-64 and GCC only)",
-               val, tag, val);
+    error->all(FLERR, "Pair sph/tvf: simd {}{}: this build has no {} kernel ({})", val, tag, val,
+               v == SPHSimd::PORTABLE ? "GCC only" : "x86-64 and GCC only");
   if (!SPHSimd::supported(v))
     error->all(FLERR, "Pair sph/tvf: simd {} ({}width {}): this CPU does not support it", val,
                via ? fmt::format("{}, ", via) : std::string(), SPHSimd::width(v));

@@ -5,6 +5,13 @@
    carry the target attributes, nothing inline of LAMMPS or the library.
 ------------------------------------------------------------------------- */
 
+// the portable kernel's 32-byte vectors go by value only between this
+// file's own inline functions: GCC's note that their ABI differs without AVX
+// (given at the end of the file, so only a file-wide setting silences it)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
 #include "pair_sph_tvf.h"
 
 #include "lmptype.h"
@@ -16,6 +23,19 @@
 #include <cstring>
 
 using namespace LAMMPS_NS;
+
+#if SPH_SIMD_PORTABLE
+namespace LAMMPS_NS {
+namespace SPHSimdPortable {
+  typedef SPHSimd::VecPortable V;
+#define SPH_SIMD_FN SPH_SIMD_PORTABLE_FN
+#define SPH_SIMD_CFN __attribute__((optimize("fp-contract=fast")))
+#include "sph_simd_kernel.h"
+#undef SPH_SIMD_FN
+#undef SPH_SIMD_CFN
+}    // namespace SPHSimdPortable
+}    // namespace LAMMPS_NS
+#endif
 
 #if SPH_SIMD_X86
 namespace LAMMPS_NS {
@@ -50,6 +70,13 @@ alignas(32) constexpr int SPHSimd::VecAVX2::eperm[16][8];
   {                                                             \
     if (v == AVX512) SPHSimdAVX512::NAME(a);                    \
     else if (v == AVX2) SPHSimdAVX2::NAME(a);                   \
+    else if (v == PORTABLE) SPHSimdPortable::NAME(a);           \
+  }
+#elif SPH_SIMD_PORTABLE
+#define SPH_SIMD_DISPATCH(NAME)                                 \
+  void SPHSimd::NAME(int v, const Args &a)                      \
+  {                                                             \
+    if (v == PORTABLE) SPHSimdPortable::NAME(a);                \
   }
 #else
 #define SPH_SIMD_DISPATCH(NAME) \

@@ -27,11 +27,17 @@
 
 #include <cstring>
 
-// GCC on x86-64 only: the vector extensions' ?: and the target and optimize
+// GCC only: the vector extensions' ?: and the target and optimize
 // attributes are GCC's (clang contracts to FMA and ignores optimize()).
-// Elsewhere, or with -DSPH_SLIP_NO_SIMD, only the scalar kernel is built.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__INTEL_COMPILER) && \
-    !defined(SPH_SLIP_NO_SIMD)
+// The portable variant (GCC's generic vectors, no target attribute: SSE2 on
+// x86-64, NEON on AArch64) is built with any GCC; AVX2 and AVX-512 on
+// x86-64. Elsewhere, or with -DSPH_SLIP_NO_SIMD, only the scalar kernel.
+#if defined(__GNUC__) && !defined(__clang__) && !defined(__INTEL_COMPILER) && !defined(SPH_SLIP_NO_SIMD)
+#define SPH_SIMD_PORTABLE 1
+#else
+#define SPH_SIMD_PORTABLE 0
+#endif
+#if SPH_SIMD_PORTABLE && defined(__x86_64__)
 #define SPH_SIMD_X86 1
 #include <immintrin.h>
 #else
@@ -41,7 +47,7 @@
 namespace LAMMPS_NS {
 namespace SPHSimd {
 
-  enum Variant { AUTO = -1, SCALAR = 0, AVX2 = 1, AVX512 = 2 };
+  enum Variant { AUTO = -1, SCALAR = 0, AVX2 = 1, AVX512 = 2, PORTABLE = 3 };
 
   // keyword value -> variant, -2 for an unknown name
   inline int parse(const char *s)
@@ -50,13 +56,14 @@ namespace SPHSimd {
     if (strcmp(s, "scalar") == 0) return SCALAR;
     if (strcmp(s, "avx2") == 0) return AVX2;
     if (strcmp(s, "avx512") == 0) return AVX512;
+    if (strcmp(s, "portable") == 0) return PORTABLE;
     return -2;
   }
   inline const char *name(int v)
   {
-    return v == AUTO ? "auto" : v == AVX2 ? "avx2" : v == AVX512 ? "avx512" : "scalar";
+    return v == AUTO ? "auto" : v == AVX2 ? "avx2" : v == AVX512 ? "avx512" : v == PORTABLE ? "portable" : "scalar";
   }
-  inline int width(int v) { return v == AVX2 ? 4 : v == AVX512 ? 8 : 1; }
+  inline int width(int v) { return v == PORTABLE ? 2 : v == AVX2 ? 4 : v == AVX512 ? 8 : 1; }
   // simd/sum: lanes (0) or ordered (1); -1 for an unknown name
   inline int parse_sum(const char *s)
   {
@@ -66,7 +73,10 @@ namespace SPHSimd {
   static constexpr int PAD = 8;
 
   // this build has the variant's kernels
-  inline bool compiled(int v) { return v == SCALAR || (SPH_SIMD_X86 && (v == AVX2 || v == AVX512)); }
+  inline bool compiled(int v)
+  {
+    return v == SCALAR || (SPH_SIMD_PORTABLE && v == PORTABLE) || (SPH_SIMD_X86 && (v == AVX2 || v == AVX512));
+  }
 
   // compiled, and this CPU (and its OS) runs it
   inline bool supported(int v)
@@ -80,7 +90,7 @@ namespace SPHSimd {
       return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
           __builtin_cpu_supports("popcnt");
 #endif
-    return v == SCALAR;
+    return v == SCALAR || (SPH_SIMD_PORTABLE && v == PORTABLE);
   }
   // the variant 'auto' picks: the widest the CPU runs (AVX-512: 0.75 of the
   // scalar step on an AMD Zen 5 host, AVX2 0.82; doc/speed.rst)
@@ -158,6 +168,77 @@ namespace SPHSimd {
   void cluster_continuity(int v, const Args &a);
   void cluster_density(int v, const Args &a);
   void cluster_force(int v, const Args &a);
+
+#if SPH_SIMD_PORTABLE
+  // The portable wrapper: GCC's generic vectors of 4 doubles, compiled for
+  // the build's own target (no target attribute), the operations below lane
+  // by lane. Same contract as the x86 wrappers (next), except that put and
+  // pack write only the slots they fill.
+#define SPH_SIMD_PORTABLE_FN __attribute__((optimize("fp-contract=off")))
+  // (its vectors are passed by value only between inline functions of one
+  // file, so the note that a 32-byte vector's ABI differs without AVX is moot)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+  struct VecPortable {
+    static constexpr int W = 2;
+    typedef double D __attribute__((vector_size(16)));
+    typedef long long M __attribute__((vector_size(16)));
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) D sqrt(D x)
+    {
+      D r;
+      for (int l = 0; l < W; l++) r[l] = __builtin_sqrt(x[l]);
+      return r;
+    }
+    // y where either is NaN, as maxpd
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) D max(D x, D y) { return x > y ? x : y; }
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) bool any(M m)
+    {
+      return (m[0] | m[1]) != 0;
+    }
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) void
+    load4(const double *const *p, int off, D *f)
+    {
+      for (int k = 0; k < 4; k++)
+        for (int l = 0; l < W; l++) f[k][l] = p[l][off + k];
+    }
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) void
+    load2(const double *const *p, int off, D *f)
+    {
+      for (int k = 0; k < 2; k++)
+        for (int l = 0; l < W; l++) f[k][l] = p[l][off + k];
+    }
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) void
+    sub_rows4(double *const *p, const D *u, int keep)
+    {
+      for (int l = 0; l < W; l++)
+        if (keep & (1 << l))
+          for (int k = 0; k < 4; k++) p[l][k] -= u[k][l];
+    }
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) int put(double *p, D g)
+    {
+      int m = 0, n = 0;
+      for (int l = 0; l < W; l++)
+        if (!(g[l] == 0.0)) p[n++] = g[l], m |= 1 << l;    // NaN kept
+      return m;
+    }
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) D get(const double *p, int m)
+    {
+      D r = {0.0, 0.0};
+      for (int l = 0, k = 0; l < W; l++)
+        if (m & (1 << l)) r[l] = p[k++];
+      return r;
+    }
+    static inline SPH_SIMD_PORTABLE_FN __attribute__((always_inline)) int
+    pack(double *cg, int *cj, D g, const int *jl, int rem)
+    {
+      int n = 0;
+      for (int l = 0; l < rem; l++)
+        if (!(g[l] == 0.0)) cg[n] = g[l], cj[n] = jl[l], n++;
+      return n;
+    }
+  };
+#pragma GCC diagnostic pop
+#endif
 
 #if SPH_SIMD_X86
   // The thin vector wrappers: the width W, the double vector D, the mask M

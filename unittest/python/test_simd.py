@@ -44,6 +44,8 @@ NEEDS = {"avx2": ("avx2", "fma"), "avx512": ("avx512f", "avx512dq")}
 
 
 def runs_here(variant):
+    if variant == "portable":    # GCC's generic vectors: every host the package builds on with GCC
+        return True
     return X86 and all(f in FLAGS for f in NEEDS[variant])
 
 
@@ -55,7 +57,7 @@ def _why_not(variant):
 
 
 VARIANTS = [pytest.param(v, id=v, marks=pytest.mark.skipif(not runs_here(v), reason=_why_not(v)))
-            for v in ("avx2", "avx512")]
+            for v in ("avx2", "avx512")] + [pytest.param("portable", id="portable")]
 # the sums of atom i per lane or in list order on the half list, or per lane
 # on the cluster layout
 SUMS = ["lanes", "ordered", "clusters"]
@@ -313,7 +315,7 @@ def test_forcing_a_variant_the_cpu_lacks_stops(lammps_module, variant):
 
 
 @pytest.mark.parametrize("bad,expect", [
-    ("pair_style sph/tvf 0.1 c 10 simd sse9", "unknown simd variant sse9 (auto, scalar, avx2, avx512)"),
+    ("pair_style sph/tvf 0.1 c 10 simd sse9", "unknown simd variant sse9 (auto, scalar, portable, avx2, avx512)"),
     ("pair_style sph/tvf 0.1 c 10 simd", "keyword simd needs a value"),
     ("pair_style sph/tvf 0.1 c 10 simd AVX2", "unknown simd variant AVX2"),
     ("pair_style sph/tvf 0.1 c 10 simd/sum exact", "simd/sum exact must be lanes or ordered"),
@@ -324,7 +326,7 @@ def test_bad_simd_keyword_stops(lammps_module, bad, expect):
 
 @pytest.mark.parametrize("params,setting,expect", [
     ({"dim": 2, "simd": "scalar"}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
-     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters needs a vector kernel (simd avx2 or avx512), not scalar"),
+     "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters needs a vector kernel (simd portable, avx2 or avx512), not scalar"),
     ({"dim": 2, "sum": "ordered"}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
      "Pair sph/tvf: SPH_SLIP_SIMD_LAYOUT clusters sums per lane: not with simd/sum ordered"),
     ({"dim": 2, "slab": 1, "eta2": 0.05}, {"SPH_SLIP_SIMD_LAYOUT": "clusters"},
