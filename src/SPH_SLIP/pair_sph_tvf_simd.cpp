@@ -5,13 +5,6 @@
    carry the target attributes, nothing inline of LAMMPS or the library.
 ------------------------------------------------------------------------- */
 
-// the portable kernel's 32-byte vectors go by value only between this
-// file's own inline functions: GCC's note that their ABI differs without AVX
-// (given at the end of the file, so only a file-wide setting silences it)
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
-
 #include "pair_sph_tvf.h"
 
 #include "lmptype.h"

@@ -5,10 +5,14 @@
    The staged-density path of the pair style (the continuity pass and the
    force loop without continuity terms) has a variant that takes the
    neighbours j of one atom i W at a time (W = 4 doubles for AVX2, 8 for
-   AVX-512), with masks instead of the scalar loop's 'continue'. The
-   variants are compiled with function-level target attributes (the binary
-   runs on any x86-64) and chosen when the program runs, from the CPU
-   (__builtin_cpu_supports) or by the pair style's simd keyword.
+   AVX-512, 2 for the portable variant), with masks instead of the scalar
+   loop's 'continue'. The x86 variants are compiled with function-level
+   target attributes (the binary runs on any x86-64), the portable one for
+   the build's own target; the variant is chosen when the program runs,
+   from the CPU (__builtin_cpu_supports) or by the pair style's simd keyword.
+   (On a CPU whose baseline has FMA, e.g. AArch64, GCC may contract the
+   scalar loops' products into FMAs while the variants keep fp-contract=off:
+   there "ordered" is not bit-identical to scalar; not tested.)
 
    The variants compute the same operations in the same order per pair as
    the scalar kernel (no FMA contraction: optimize("fp-contract=off"); sqrt
@@ -156,7 +160,7 @@ namespace SPHSimd {
   };
 
   // the staged continuity pass and the force loop (CONT = 0) in variant v
-  // (AVX2 or AVX512, compiled and supported: the caller checks), and the
+  // (PORTABLE, AVX2 or AVX512, compiled and supported: the caller checks), and the
   // density summation (eval_density), which leaves the force loop the same
   // packed pairs as the continuity pass
   void continuity(int v, const Args &a);
@@ -170,15 +174,13 @@ namespace SPHSimd {
   void cluster_force(int v, const Args &a);
 
 #if SPH_SIMD_PORTABLE
-  // The portable wrapper: GCC's generic vectors of 4 doubles, compiled for
+  // The portable wrapper: GCC's generic vectors of 2 doubles, compiled for
   // the build's own target (no target attribute), the operations below lane
   // by lane. Same contract as the x86 wrappers (next), except that put and
   // pack write only the slots they fill.
 #define SPH_SIMD_PORTABLE_FN __attribute__((optimize("fp-contract=off")))
-  // (its vectors are passed by value only between inline functions of one
-  // file, so the note that a 32-byte vector's ABI differs without AVX is moot)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
+  // (2 lanes: one SSE2 / NEON register; with 4, GCC splits every operation
+  // into halves through the stack, 2.5 times the scalar step: doc/speed.rst)
   struct VecPortable {
     static constexpr int W = 2;
     typedef double D __attribute__((vector_size(16)));
@@ -237,7 +239,6 @@ namespace SPHSimd {
       return n;
     }
   };
-#pragma GCC diagnostic pop
 #endif
 
 #if SPH_SIMD_X86

@@ -43,13 +43,33 @@ FLAGS = cpu_flags()
 NEEDS = {"avx2": ("avx2", "fma"), "avx512": ("avx512f", "avx512dq")}
 
 
-def runs_here(variant):
-    if variant == "portable":    # GCC's generic vectors: every host the package builds on with GCC
+def _portable_built():
+    """The build has the portable kernel (GCC's generic vectors: every host
+    the package builds on with GCC; not with clang or -DSPH_SLIP_NO_SIMD)."""
+    from sph_slip import launch
+    lmp = launch.instance()
+    try:
+        lmp.commands_list(["units lj", "dimension 2", "atom_style sph", "region b block 0 1 0 1 -0.1 0.1",
+                           "create_box 1 b", "pair_style sph/tvf 0.1 c 10 simd portable"])
         return True
+    except Exception:
+        return False
+    finally:
+        lmp.close()
+
+
+PORTABLE = _portable_built()
+
+
+def runs_here(variant):
+    if variant == "portable":
+        return PORTABLE
     return X86 and all(f in FLAGS for f in NEEDS[variant])
 
 
 def _why_not(variant):
+    if variant == "portable":
+        return "this build has no portable kernel (GCC only)"
     if not X86:
         return f"not an x86-64 host: no {variant} kernel in this build"
     missing = [f for f in NEEDS[variant] if f not in FLAGS]
@@ -57,10 +77,12 @@ def _why_not(variant):
 
 
 VARIANTS = [pytest.param(v, id=v, marks=pytest.mark.skipif(not runs_here(v), reason=_why_not(v)))
-            for v in ("avx2", "avx512")] + [pytest.param("portable", id="portable")]
+            for v in ("avx2", "avx512", "portable")]
 # the sums of atom i per lane or in list order on the half list, or per lane
 # on the cluster layout
 SUMS = ["lanes", "ordered", "clusters"]
+# doubles per vector, as the log names them
+WIDTH = {"scalar": 1, "portable": 2, "avx2": 4, "avx512": 8}
 # what simd auto takes: the widest variant the CPU runs
 BEST = "avx512" if runs_here("avx512") else "avx2" if runs_here("avx2") else "scalar"
 
@@ -101,7 +123,7 @@ def run_variant(variant, deck, cwd, variables, np=1, sum="lanes"):
     cwd.mkdir(parents=True, exist_ok=True)
     with _env(SPH_SLIP_SIMD=variant, **layout_env(sum)):
         out = run_lmp(deck, cwd, variables, np=np)
-    assert f"Pair sph/tvf: pair kernel {variant} (" in out, out[-2000:]
+    assert f"Pair sph/tvf: pair kernel {variant} ({WIDTH[variant]} double" in out, out[-2000:]
     assert ("(simd/layout clusters)" in out) == (sum == "clusters"), out[-2000:]
     return out
 
@@ -118,7 +140,9 @@ def assert_same(ref, got, cols, what, sum):
         assert rel <= RTOL, f"{what}: column {c} differs by {rel:.3e} relative"
     print(f"\n{what} {'simd/layout' if sum == 'clusters' else 'simd/sum'} {sum}: "
           f"largest relative difference {worst:.2e}")
-    if sum == "ordered":
+    # (off x86-64 the compiler may fuse the scalar loops' products into FMAs,
+    # which the vector variants do not: sph_simd.h)
+    if sum == "ordered" and X86:
         assert np.array_equal(ref, got), f"{what}: within {RTOL} but not identical with simd/sum ordered"
 
 
@@ -210,7 +234,7 @@ def run_box(tmp_path, variant, scene, np=1, sum="lanes", **extra):
     env = layout_env(sum)
     with _env(SPH_SLIP_SIMD_LAYOUT=env["SPH_SLIP_SIMD_LAYOUT"]):
         out = run_lmp(BOX, wd, dict(params, simd=variant, sum=env["SPH_SLIP_SIMD_SUM"], **extra), np=np)
-    assert f"Pair sph/tvf: pair kernel {variant} (" in out
+    assert f"Pair sph/tvf: pair kernel {variant} ({WIDTH[variant]} double" in out
     assert ("(simd/layout clusters)" in out) == (sum == "clusters")
     return out, np_load(wd / "state.dump")
 
@@ -555,7 +579,7 @@ def _virial_runs(root, deck, variant, newton):
         assert rows.shape == (9, 4) and np.abs(rows[1:, 1:]).min() > 0    # a virial to compare
         if ref is None:
             ref = rows
-        elif sum_ == "ordered":
+        elif sum_ == "ordered" and X86:    # (see assert_same)
             assert np.array_equal(rows, ref)
         else:    # relative to the largest virial component (not the step column)
             assert np.abs(rows[:, 1:] - ref[:, 1:]).max() <= RTOL * np.abs(ref[:, 1:]).max()
