@@ -700,9 +700,9 @@ static SPH_SIMD_CFN void cluster_force_loop(const SPHSimd::Args &a)
           gq += __builtin_popcount(m);
         } else {
           if (!((crows[p] >> li) & 1u)) continue;
-          D dz;
-          const D rsq = separation<DIM, R::X>(I, li, jx[0], jx[1], DIM == 3 ? jx[DIM - 1] : z, d[0], d[1], dz);
-          if (DIM == 3) d[DIM - 1] = dz;
+          for (int k = 0; k < DIM; k++) d[k] = I[(R::X + k) * W + li] - jx[k];
+          D rsq = d[0] * d[0] + d[1] * d[1];
+          if (DIM == 3) rsq += d[DIM - 1] * d[DIM - 1];
           const M valid = (rsq < cutsq) & (fluid_i ? every : fluid_j) & (lane > (double) (diag ? li : -1));
           if (!V::any(valid)) continue;
           const D r = V::sqrt(rsq);
