@@ -104,6 +104,14 @@ def code_version(root=ROOT):
             return r.stdout.strip()
     except (OSError, subprocess.SubprocessError):
         pass
+    # a tree exported by git archive (a release tarball, a copy frozen for a
+    # study) has no .git, but export-subst (.gitattributes) filled in this file
+    try:
+        commit = (pathlib.Path(__file__).with_name("COMMIT").read_text().strip())
+    except OSError:
+        commit = ""
+    if re.fullmatch(r"[0-9a-f]{40}", commit):
+        return commit[:12] + "-archive"
     return "unknown"
 
 

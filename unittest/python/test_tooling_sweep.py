@@ -505,3 +505,28 @@ def test_table_shows_every_parameter_a_case_sets(tmp_path):
     with open(csv_path, newline="") as f:
         got = [row["slip_opts"] for row in csv.DictReader(f)]
     assert got == ["navier gradient", "navier traction"]
+
+
+def test_code_version_of_a_git_archive(tmp_path):
+    """A tree exported with git archive (no .git) still records the commit
+    it came from: export-subst fills python/sph_slip/COMMIT, which
+    code_version reads when git cannot answer; a tree without either says
+    unknown."""
+    root = runner.ROOT
+    r = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.skip("not a git checkout")
+    head = r.stdout.strip()
+    tar = subprocess.run(["git", "-C", str(root), "archive", "HEAD", "python"],
+                         capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(tmp_path)], input=tar, check=True)
+    probe = ("import sys; sys.path.insert(0, sys.argv[1]); from sph_slip import runner; "
+             "print(runner.code_version(runner.pathlib.Path(sys.argv[2])))")
+    env = dict(os.environ, GIT_CEILING_DIRECTORIES=str(tmp_path.parent))
+    out = subprocess.run([sys.executable, "-c", probe, str(tmp_path / "python"), str(tmp_path)],
+                         capture_output=True, text=True, check=True, cwd=tmp_path, env=env)
+    assert out.stdout.strip() == head[:12] + "-archive"
+    (tmp_path / "python" / "sph_slip" / "COMMIT").write_text("$Format:%H$\n")
+    out = subprocess.run([sys.executable, "-c", probe, str(tmp_path / "python"), str(tmp_path)],
+                         capture_output=True, text=True, check=True, cwd=tmp_path, env=env)
+    assert out.stdout.strip() == "unknown"
