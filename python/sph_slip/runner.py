@@ -107,7 +107,7 @@ def code_version(root=ROOT):
     # a tree exported by git archive (a release tarball, a copy frozen for a
     # study) has no .git, but export-subst (.gitattributes) filled in this file
     try:
-        commit = (pathlib.Path(__file__).with_name("COMMIT").read_text().strip())
+        commit = (pathlib.Path(root) / "python" / "sph_slip" / "COMMIT").read_text().strip()
     except OSError:
         commit = ""
     if re.fullmatch(r"[0-9a-f]{40}", commit):
